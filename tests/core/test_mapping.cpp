@@ -24,7 +24,7 @@ TEST(PaperMapping, BoundaryPullsCardinalTendonAndHalvesNeighbours) {
   EXPECT_NEAR(pull[0], kS90, 1e-4);         // L1 = L - 2 D sin(theta2/2), summed over gaps
   EXPECT_NEAR(pull[1], 0.5f * kS90, 1e-4);  // L2,4 = 0.5 L + 0.5 L1
   EXPECT_NEAR(pull[3], 0.5f * kS90, 1e-4);
-  EXPECT_FLOAT_EQ(pull[2], 0.0f);           // L3 = L: the opposite tendon is unaltered
+  EXPECT_FLOAT_EQ(pull[2], 0.0f);  // L3 = L: the opposite tendon is unaltered
 }
 
 TEST(PaperMapping, BoundaryOnEveryCardinal) {
@@ -143,6 +143,42 @@ TEST(CcMapping, HandComputedCouplingThroughProximalSegments) {
   EXPECT_NEAR(pulls.pull_mm[0][0], 25.918139f / 3, 1e-3);
 }
 
+TEST(CcMapping, BendVectorFormEqualsTheSumOverProximalSegments) {
+  // ccTendonPulls sums the bend vector instead of one cosine per tendon and proximal segment;
+  // check it against the definition, with a twisted layout (each segment's tendons rotated)
+  // so that the per-angle cosine cache is exercised too.
+  RobotConfig robot = test::endoLikeRobot();
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 4; ++k)
+      robot.segments[i].tendons[k].angle_rad += 0.3f * static_cast<float>(i == 2);
+  }
+  uint32_t seed = 12345;
+  auto uniform = [&seed](float lo, float hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * static_cast<float>(seed >> 8) / 16777216.0f;
+  };
+  for (int n = 0; n < 200; ++n) {
+    Pose pose = straightPose();
+    for (int i = 0; i < 3; ++i) {
+      pose.theta1_rad[i] = uniform(-6.2f, 6.2f);
+      pose.theta2_rad[i] = uniform(0.0f, 1.5f);
+    }
+    TendonPulls pulls{};
+    ASSERT_EQ(ccTendonPulls(robot, pose, pulls), MappingStatus::kOk);
+    for (int i = 0; i < 3; ++i) {
+      for (int k = 0; k < 4; ++k) {
+        const TendonConfig& t = robot.segments[i].tendons[k];
+        double expected = 0.0;
+        for (int j = 0; j <= i; ++j) {
+          expected += t.offset_mm * pose.theta2_rad[j] * std::cos(pose.theta1_rad[j] - t.angle_rad);
+        }
+        EXPECT_NEAR(pulls.pull_mm[i][k], expected, 2e-5)
+            << "pose " << n << " tendon " << i << "," << k;
+      }
+    }
+  }
+}
+
 TEST(CcMapping, ContinuousInTheta1) {
   // |d pull / d theta1| <= sum_j r theta2_j: a 0.001 rad step can change no pull by more than
   // 0.001 * 3 * 5.5 * theta2. Sweep the full circle, across every boundary.
@@ -153,12 +189,14 @@ TEST(CcMapping, ContinuousInTheta1) {
   const float step = 0.001f;
   const float bound = step * 3 * 5.5f * 80 * kDeg * 1.01f + 1e-4f;
   for (int n = 0; n <= 6284; ++n) {
-    for (int i = 0; i < 3; ++i) pose.theta1_rad[i] = static_cast<float>(n) * step * static_cast<float>(i + 1);
+    for (int i = 0; i < 3; ++i)
+      pose.theta1_rad[i] = static_cast<float>(n) * step * static_cast<float>(i + 1);
     ccTendonPulls(robot, pose, current);
     if (n > 0) {
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 4; ++k) {
-          ASSERT_LE(std::fabs(current.pull_mm[i][k] - previous.pull_mm[i][k]), bound * static_cast<float>(i + 1) * 3)
+          ASSERT_LE(std::fabs(current.pull_mm[i][k] - previous.pull_mm[i][k]),
+                    bound * static_cast<float>(i + 1) * 3)
               << "theta1 step " << n;
         }
     }

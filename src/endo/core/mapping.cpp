@@ -29,9 +29,7 @@ void normaliseBend(float& theta1_rad, float& theta2_rad) {
 }
 }  // namespace
 
-const char* mappingName(Mapping mapping) {
-  return mapping == Mapping::kPaper ? "paper" : "cc";
-}
+const char* mappingName(Mapping mapping) { return mapping == Mapping::kPaper ? "paper" : "cc"; }
 
 float wrapAngle_rad(float angle_rad) {
   // One turn either side needs no fmodf (about a thousand cycles on the AVR).
@@ -152,16 +150,30 @@ MappingStatus paperTendonPulls(const RobotConfig& robot, const Pose& pose, Tendo
 MappingStatus ccTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPulls& out) {
   const MappingStatus counts = checkCounts(robot);
   if (counts != MappingStatus::kOk) return counts;
+  // sum_{j<=i} r_k theta2_j cos(theta1_j - beta_k) = r_k (cos beta_k X_i + sin beta_k Y_i),
+  // where (X_i, Y_i) = sum_{j<=i} theta2_j (cos theta1_j, sin theta1_j) is the bend vector
+  // accumulated up to segment i: one cosf/sinf pair per segment and per distinct tendon
+  // angle, instead of one cosf per tendon and proximal segment (24 for ENDO).
+  float x = 0.0f;
+  float y = 0.0f;
+  float beta[kMaxTendons];
+  float cos_beta[kMaxTendons];
+  float sin_beta[kMaxTendons];
+  uint8_t known = 0;  // tendon positions whose cos/sin are in the arrays
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
+    x += pose.theta2_rad[i] * cosf(pose.theta1_rad[i]);
+    y += pose.theta2_rad[i] * sinf(pose.theta1_rad[i]);
     const SegmentConfig& segment = robot.segments[i];
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
       const TendonConfig& tendon = segment.tendons[k];
-      float pull = 0.0f;
-      for (uint8_t j = 0; j <= i; ++j) {
-        pull += tendon.offset_mm * pose.theta2_rad[j] * cosf(pose.theta1_rad[j] - tendon.angle_rad);
+      if (k >= known || tendon.angle_rad != beta[k]) {  // segments usually share their layout
+        beta[k] = tendon.angle_rad;
+        cos_beta[k] = cosf(beta[k]);
+        sin_beta[k] = sinf(beta[k]);
       }
-      out.pull_mm[i][k] = pull;
+      out.pull_mm[i][k] = tendon.offset_mm * (cos_beta[k] * x + sin_beta[k] * y);
     }
+    known = segment.tendon_count;
   }
   return MappingStatus::kOk;
 }
