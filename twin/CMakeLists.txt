@@ -79,52 +79,41 @@ if(TARGET endo AND TARGET twin_sketches)
   set_tests_properties(twin_cli_serial PROPERTIES LABELS "twin;cli" TIMEOUT 120)
 endif()
 
-# The real firmware (examples/SerialControl, from the firmware issue): when it is in the tree,
-# build it for the twin's integration tests (tests/twin/test_twin_firmware.cpp). Until then
-# those tests skip; ENDO_TWIN_SERIALCONTROL_ELF in the environment points them at another ELF.
-set(TWIN_SERIALCONTROL_ELF "")
-set(TWIN_SERIALCONTROL_INO ${PROJECT_SOURCE_DIR}/examples/SerialControl/SerialControl.ino)
-if(AVR_GXX AND EXISTS ${TWIN_SERIALCONTROL_INO})
-  set(TWIN_SERIALCONTROL_ELF ${CMAKE_CURRENT_BINARY_DIR}/firmware/SerialControl/SerialControl.elf)
-  file(GLOB TWIN_SERIALCONTROL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/SerialControl/*)
-  add_custom_command(
-    OUTPUT ${TWIN_SERIALCONTROL_ELF}
-    COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${CMAKE_CURRENT_BINARY_DIR}/firmware/SerialControl
-            ${TWIN_SERIALCONTROL_INO}
-    DEPENDS ${TWIN_SERIALCONTROL_SOURCES} ${ENDO_ARDUINO_SOURCES} ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
-    COMMENT "avr-g++: SerialControl firmware for the twin"
-    VERBATIM)
-  add_custom_target(twin_firmware ALL DEPENDS ${TWIN_SERIALCONTROL_ELF})
-  if(TARGET test_twin)
-    add_dependencies(test_twin twin_firmware)
+# An example sketch of the library, built for the twin's integration tests
+# (tests/twin/test_twin_firmware.cpp): twin_example_firmware(SerialControl TARGET VAR) builds
+# examples/SerialControl into build/twin/firmware/SerialControl/SerialControl.elf as the
+# target TARGET and tells test_twin the path as ENDO_TWIN_<VAR>_ELF
+# (empty when avr-g++ is missing: those tests then skip; the environment variable of the same
+# name points them at another ELF).
+function(twin_example_firmware example target var)
+  set(ino ${PROJECT_SOURCE_DIR}/examples/${example}/${example}.ino)
+  set(elf "")
+  if(AVR_GXX AND EXISTS ${ino})
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/firmware/${example})
+    set(elf ${out}/${example}.elf)
+    file(GLOB example_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/${example}/*)
+    add_custom_command(
+      OUTPUT ${elf}
+      COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${out} ${ino}
+      DEPENDS ${example_sources} ${ENDO_ARDUINO_SOURCES} ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
+      COMMENT "avr-g++: ${example} firmware for the twin"
+      VERBATIM)
+    add_custom_target(${target} ALL DEPENDS ${elf})
+    if(TARGET test_twin)
+      add_dependencies(test_twin ${target})
+    endif()
   endif()
-endif()
-if(TARGET test_twin)
-  target_compile_definitions(test_twin PRIVATE ENDO_TWIN_SERIALCONTROL_ELF="${TWIN_SERIALCONTROL_ELF}")
-endif()
+  if(TARGET test_twin)
+    target_compile_definitions(test_twin PRIVATE ENDO_TWIN_${var}_ELF="${elf}")
+  endif()
+endfunction()
+
+# The real firmware, and the v1.0-compatibility sketch (the tests check the servo pulses it
+# produces against v1.0's arithmetic).
+twin_example_firmware(SerialControl twin_firmware SERIALCONTROL)
+twin_example_firmware(V1Compatibility twin_v1_firmware V1)
 
 # tests/twin/test_device_workspace.cpp runs build/endo (`workspace --device`) against build/endo-twin.
 if(TARGET test_twin)
   add_dependencies(test_twin endo endo-twin)
-endif()
-
-# The v1.0-compatibility sketch (examples/V1Compatibility) as a twin firmware: the integration
-# tests check the servo pulses it produces against v1.0's arithmetic.
-set(TWIN_V1_ELF "")
-set(TWIN_V1_INO ${PROJECT_SOURCE_DIR}/examples/V1Compatibility/V1Compatibility.ino)
-if(AVR_GXX AND EXISTS ${TWIN_V1_INO})
-  set(TWIN_V1_ELF ${CMAKE_CURRENT_BINARY_DIR}/firmware/V1Compatibility/V1Compatibility.elf)
-  add_custom_command(
-    OUTPUT ${TWIN_V1_ELF}
-    COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${CMAKE_CURRENT_BINARY_DIR}/firmware/V1Compatibility ${TWIN_V1_INO}
-    DEPENDS ${TWIN_V1_INO} ${ENDO_ARDUINO_SOURCES} ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
-    COMMENT "avr-g++: V1Compatibility sketch for the twin"
-    VERBATIM)
-  add_custom_target(twin_v1_firmware ALL DEPENDS ${TWIN_V1_ELF})
-  if(TARGET test_twin)
-    add_dependencies(test_twin twin_v1_firmware)
-  endif()
-endif()
-if(TARGET test_twin)
-  target_compile_definitions(test_twin PRIVATE ENDO_TWIN_V1_ELF="${TWIN_V1_ELF}")
 endif()
