@@ -125,6 +125,45 @@ uint32_t measure(endo::Protocol& protocol, endo::Controller& controller, uint32_
   return total / kPoseCount;
 }
 
+// Out of line: its robot copy must not share a stack frame with setPose's own.
+__attribute__((noinline)) uint32_t timeLoadRobot(const endo::Controller& controller) {
+  endo::RobotConfig robot;
+  startTimer();
+  controller.loadRobot(robot);
+  const uint32_t cycles = stopTimer();
+  keep = static_cast<uint16_t>(keep + robot.segment_count);
+  return cycles;
+}
+
+// Cycles of the controller's share of a pose (the protocol's share is the rest of "pose
+// compute"): the calibrated robot copy, setPose (validate, map, clamp, plan) and the first
+// update() (interpolate, write).
+void controllerBreakdown(endo::Controller& controller, uint32_t& now) {
+  endo::Command cmd;
+  uint32_t load = 0, set = 0, write = 0;
+  for (uint8_t i = 0; i < kPoseCount; ++i) {
+    const char* line = poseLine(i);
+    endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
+    endo::Pose pose = endo::straightPose();
+    for (uint8_t s = 0; s < 3; ++s) {
+      pose.theta1_rad[s] = cmd.fields[2 * s].number * 0.0174532925f;
+      pose.theta2_rad[s] = cmd.fields[2 * s + 1].number * 0.0174532925f;
+    }
+    load += timeLoadRobot(controller);
+    startTimer();
+    controller.setPose(pose, now);
+    set += stopTimer();
+    startTimer();
+    controller.update(now);
+    write += stopTimer();
+    now += controller.moveDuration() + 1;
+    controller.update(now);
+  }
+  report(F("  loadRobot (inside setPose)"), load / kPoseCount);
+  report(F("  setPose"), set / kPoseCount);
+  report(F("  first update"), write / kPoseCount);
+}
+
 }  // namespace
 
 ISR(TIMER1_OVF_vect) { ++overflows; }
@@ -171,10 +210,11 @@ void setup() {
     Serial.print(F("peak stack, protocol pose path: "));
     Serial.print(stackDepth());
     Serial.println(F(" bytes"));
+    protocol.handleLine("mapping paper", 13, now);
+    Serial.println(F("paper mapping, controller:"));
+    controllerBreakdown(controller, now);
     Serial.println(F("paper mapping, core calls alone:"));
     breakdown(endo::Mapping::kPaper);
-    Serial.println(F("cc mapping, core calls alone:"));
-    breakdown(endo::Mapping::kConstantCurvature);
   }
   Serial.println(F("done"));
   Serial.flush();
