@@ -156,24 +156,23 @@ MappingStatus ccTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPu
   // angle, instead of one cosf per tendon and proximal segment (24 for ENDO).
   float x = 0.0f;
   float y = 0.0f;
-  float beta[kMaxTendons];
   float cos_beta[kMaxTendons];
   float sin_beta[kMaxTendons];
-  uint8_t known = 0;  // tendon positions whose cos/sin are in the arrays
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
     x += pose.theta2_rad[i] * cosf(pose.theta1_rad[i]);
     y += pose.theta2_rad[i] * sinf(pose.theta1_rad[i]);
     const SegmentConfig& segment = robot.segments[i];
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
       const TendonConfig& tendon = segment.tendons[k];
-      if (k >= known || tendon.angle_rad != beta[k]) {  // segments usually share their layout
-        beta[k] = tendon.angle_rad;
-        cos_beta[k] = cosf(beta[k]);
-        sin_beta[k] = sinf(beta[k]);
+      // Segments usually share their layout: keep the previous segment's cos/sin at k.
+      const SegmentConfig* previous = i > 0 ? &robot.segments[i - 1] : 0;
+      if (previous == 0 || k >= previous->tendon_count ||
+          previous->tendons[k].angle_rad != tendon.angle_rad) {
+        cos_beta[k] = cosf(tendon.angle_rad);
+        sin_beta[k] = sinf(tendon.angle_rad);
       }
       out.pull_mm[i][k] = tendon.offset_mm * (cos_beta[k] * x + sin_beta[k] * y);
     }
-    known = segment.tendon_count;
   }
   return MappingStatus::kOk;
 }
