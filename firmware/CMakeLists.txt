@@ -56,6 +56,10 @@ if(ENDO_AVR_CHECKS)
       set_tests_properties(avr_pose_within_frame PROPERTIES LABELS "avr;budget"
         FIXTURES_REQUIRED avr_PoseBenchmark TIMEOUT 180)
     endif()
+    # Unit costs of soft float on the ATmega328P (docs/firmware.md, "Budgets"): kept building.
+    add_test(NAME avr_build_FloatCost COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
+      ${CMAKE_CURRENT_BINARY_DIR}/avr/FloatCost ${CMAKE_CURRENT_SOURCE_DIR}/bench/FloatCost/FloatCost.ino)
+    set_tests_properties(avr_build_FloatCost PROPERTIES LABELS avr)
     add_test(NAME avr_core_compile COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-core-size.sh
       ${CMAKE_CURRENT_BINARY_DIR}/avr/core-alone)
     set_tests_properties(avr_core_compile PROPERTIES LABELS avr)
