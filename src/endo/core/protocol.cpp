@@ -1,6 +1,7 @@
 #include "protocol.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "progmem.h"
 
@@ -74,61 +75,85 @@ bool isInteger(float x) { return floorf(x) == x; }
 
 // --- Formatting --------------------------------------------------------------------------
 
-uint8_t formatUint(uint32_t value, char* buf) {
-  char digits[10];
-  uint8_t n = 0;
-  do {
-    digits[n++] = static_cast<char>('0' + value % 10u);
-    value /= 10u;
-  } while (value != 0 && n < 10);
-  for (uint8_t i = 0; i < n; ++i) buf[i] = digits[n - 1 - i];
-  return n;
+namespace {
+// Powers of ten for digit extraction by subtraction: on the AVR a 32-bit division costs about
+// 630 cycles and pulls in the library's divider; at most 9 subtractions per digit cost less.
+const uint32_t kPow10[10] ENDO_PROGMEM = {
+    1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL, 10000UL, 1000UL, 100UL, 10UL, 1UL};
+
+const char kNan[] ENDO_PROGMEM = "nan";
+const char kInf[] ENDO_PROGMEM = "inf";
+const uint32_t kBits1e9 = 0x4E6E6B28UL;  // 1e9f
+const uint32_t kBits4e9 = 0x4F6E6B28UL;  // 4e9f
+
+uint32_t readPow10(const uint32_t* p_P) {
+#if defined(__AVR__)
+  return pgm_read_dword(p_P);
+#else
+  return *p_P;
+#endif
 }
 
-uint8_t formatFloat(float value, uint8_t decimals, char* buf) {
-  if (value != value) {
-    buf[0] = 'n';
-    buf[1] = 'a';
-    buf[2] = 'n';
-    return 3;
-  }
-  uint8_t n = 0;
-  if (value < 0.0f) {
-    buf[n++] = '-';
-    value = -value;
-  }
-  if (value >= 1e9f) {
-    buf[n++] = 'i';
-    buf[n++] = 'n';
-    buf[n++] = 'f';
-    return n;
-  }
-  if (decimals > 4) decimals = 4;
-  uint32_t scale = 1;
-  for (uint8_t i = 0; i < decimals; ++i) scale *= 10u;
-  // Round once in fixed point so that 0.995 with 2 decimals prints 1.00, never 0.100.
-  const float scaled = value * static_cast<float>(scale) + 0.5f;
-  uint32_t whole;
-  uint32_t fraction;
-  if (scaled >= 4.0e9f) {
-    whole = static_cast<uint32_t>(value);
-    fraction = 0;
-  } else {
-    const uint32_t fixed = static_cast<uint32_t>(scaled);
-    whole = fixed / scale;
-    fraction = fixed % scale;
-  }
-  if (n == 1 && whole == 0 && fraction == 0) n = 0;  // no "-0.00"
-  n = static_cast<uint8_t>(n + formatUint(whole, buf + n));
-  if (decimals > 0) {
-    buf[n++] = '.';
-    for (uint8_t i = decimals; i > 0; --i) {
-      buf[n + i - 1] = static_cast<char>('0' + fraction % 10u);
-      fraction /= 10u;
+// Writes value in decimal, with a '.' before its last `decimals` digits (as many leading
+// zeros as that needs: 5 with 2 decimals is "0.05"); returns the length.
+uint8_t formatFixed(uint32_t value, uint8_t decimals, char* buf) {
+  char* out = buf;
+  const uint8_t last_leading = static_cast<uint8_t>(decimals + 1);
+  const uint32_t* p_P = kPow10;
+  for (uint8_t k = 10; k > 0; --k, ++p_P) {  // k: digits left, this one included
+    const uint32_t p = readPow10(p_P);
+    char d = '0';
+    while (value >= p) {
+      value = value - p;
+      ++d;
     }
-    n = static_cast<uint8_t>(n + decimals);
+    if (out == buf && d == '0' && k > last_leading) continue;  // a leading zero
+    if (k == decimals) *out++ = '.';
+    *out++ = d;
   }
-  return n;
+  return static_cast<uint8_t>(out - buf);
+}
+}  // namespace
+
+uint8_t formatUint(uint32_t value, char* buf) { return formatFixed(value, 0, buf); }
+
+uint8_t formatFloat(float value, uint8_t decimals, char* buf) {
+  // The tests on the value are done on its IEEE-754 bits: for floats of one sign their order
+  // is the order of the bits as integers, and an integer compare needs no library call.
+  uint32_t bits;
+  memcpy(&bits, &value, sizeof bits);
+  char* out = buf;
+  const char* special_P = kNan;
+  if ((bits & 0x7FFFFFFFUL) <= 0x7F800000UL) {  // not NaN
+    if (bits & 0x80000000UL) {
+      *out++ = '-';
+      bits &= 0x7FFFFFFFUL;
+      memcpy(&value, &bits, sizeof value);
+    }
+    special_P = kInf;
+    if (bits < kBits1e9) {
+      if (decimals > 4) decimals = 4;
+      // Round once in fixed point so that 0.995 with 2 decimals prints 1.00, never 0.100.
+      const float scaled = value * static_cast<float>(readPow10(&kPow10[9 - decimals])) + 0.5f;
+      memcpy(&bits, &scaled, sizeof bits);
+      uint8_t zeros = 0;
+      uint32_t fixed;
+      if (bits >= kBits4e9) {  // too large for 32 bits with its decimals: whole part, zeros
+        fixed = static_cast<uint32_t>(value);
+        zeros = decimals;
+        decimals = 0;
+      } else {
+        fixed = static_cast<uint32_t>(scaled);
+        if (fixed == 0) out = buf;  // no "-0.00"
+      }
+      out += formatFixed(fixed, decimals, out);
+      if (zeros) *out++ = '.';
+      for (; zeros > 0; --zeros) *out++ = '0';
+      return static_cast<uint8_t>(out - buf);
+    }
+  }
+  for (uint8_t i = 0; i < 3; ++i) *out++ = readProgmemChar(special_P + i);
+  return static_cast<uint8_t>(out - buf);
 }
 
 // --- Line assembly -----------------------------------------------------------------------
