@@ -14,7 +14,6 @@ const float kRadPerDeg = 0.0174532925199433f;
 // Every text is in flash (progmem.h): on the Uno, RAM is the scarce resource.
 const char kOk[] ENDO_PROGMEM = "ok";
 const char kError[] ENDO_PROGMEM = "error: ";
-const char kEol[] ENDO_PROGMEM = "\r\n";
 const char kField[] ENDO_PROGMEM = " (field ";
 const char kMove[] ENDO_PROGMEM = " move ";
 const char kMs[] ENDO_PROGMEM = " ms";
@@ -69,6 +68,7 @@ const char kPrescale[] ENDO_PROGMEM = " prescale=";
 const char kSaved[] ENDO_PROGMEM = " saved ";
 const char kBytes[] ENDO_PROGMEM = " bytes";
 const char kDefaults[] ENDO_PROGMEM = "defaults";
+const char kSpace[] ENDO_PROGMEM = " ";
 
 bool isInteger(float x) { return floorf(x) == x; }
 }  // namespace
@@ -219,46 +219,65 @@ void Protocol::putFloat(float value, uint8_t decimals) {
   put(buf, formatFloat(value, decimals, buf));
 }
 
-void Protocol::putKey(const char* key_P) { putP(key_P); }
+void Protocol::putKeyUint(const char* key_P, uint32_t value) {
+  putP(key_P);
+  putUint(value);
+}
+
+void Protocol::putKeyFloat(const char* key_P, float value, uint8_t decimals) {
+  putP(key_P);
+  putFloat(value, decimals);
+}
+
+void Protocol::putDir(int8_t direction) {
+  putP(kDir);
+  if (direction < 0) putChar('-');
+  putChar('1');
+}
 
 void Protocol::beginReply(bool ok) {
   reply_checksum_ = 0;
-  if (ok) {
-    putP(kOk);
-    if (reply_has_sequence_) {
-      putChar(' ');
-      putChar('#');
-      putUint(reply_sequence_);
-    }
-  } else {
-    putP(kError);
-    if (reply_has_sequence_) {
-      putChar('#');
-      putUint(reply_sequence_);
-      putChar(' ');
-    }
+  putP(ok ? kOk : kError);
+  if (reply_has_sequence_) {  // "ok #5 ..." and "error: #5 ..."
+    if (ok) putChar(' ');
+    putChar('#');
+    putUint(reply_sequence_);
+    if (!ok) putChar(' ');
   }
+}
+
+void Protocol::beginOkSpace() {
+  beginReply(true);
+  putChar(' ');
 }
 
 void Protocol::endReply() {
   // Answers to a checksummed line carry a checksum too, computed the same way.
+  char tail[5];
+  uint8_t n = 0;
   if (reply_has_checksum_) {
-    const uint8_t x = reply_checksum_;
-    const char hex[] = {'*', "0123456789ABCDEF"[x >> 4], "0123456789ABCDEF"[x & 15]};
-    out_.write(hex, 3);
+    tail[n++] = '*';
+    for (uint8_t shift = 4;; shift = 0) {
+      const uint8_t nibble = static_cast<uint8_t>((reply_checksum_ >> shift) & 15);
+      tail[n++] = static_cast<char>(nibble < 10 ? '0' + nibble : 'A' - 10 + nibble);
+      if (shift == 0) break;
+    }
   }
-  char eol[2];
-  eol[0] = readProgmemChar(kEol);
-  eol[1] = readProgmemChar(kEol + 1);
-  out_.write(eol, 2);
+  tail[n++] = '\r';
+  tail[n++] = '\n';
+  out_.write(tail, n);
+}
+
+void Protocol::okEnd() {
+  beginReply(true);
+  endReply();
 }
 
 void Protocol::fail(const char* reason_P, uint8_t field) {
   beginReply(false);
   putP(reason_P);
   if (field) {
-    putP(kField);
-    putUint(field);
+    putKeyUint(kField, field);
     putChar(')');
   }
   endReply();
@@ -266,28 +285,76 @@ void Protocol::fail(const char* reason_P, uint8_t field) {
 
 void Protocol::failStatus(Status status, uint8_t field) { fail(statusText_P(status), field); }
 
-bool Protocol::intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out) {
+void Protocol::failParse(ParseError error, uint8_t field) { fail(parseErrorText_P(error), field); }
+
+void Protocol::failRange(uint8_t field) { failStatus(Status::kOutOfRange, field); }
+
+void Protocol::putResult(Status status) {
+  if (status != Status::kOk) {
+    failStatus(status);
+  } else {
+    okEnd();
+  }
+}
+
+bool Protocol::needFields(const Command& cmd, uint8_t n) {
+  if (cmd.field_count == n) return true;
+  failParse(cmd.field_count < n ? ParseError::kTooFewFields : ParseError::kTooManyFields);
+  return false;
+}
+
+bool Protocol::numberField(const Command& cmd, uint8_t i, float& out) {
   if (!cmd.isNumber(i)) {
-    fail(parseErrorText_P(ParseError::kBadNumber), static_cast<uint8_t>(i + 1));
+    failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
     return false;
   }
-  const float x = cmd.fields[i].number;
+  out = cmd.fields[i].number;
+  return true;
+}
+
+bool Protocol::intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out) {
+  float x;
+  if (!numberField(cmd, i, x)) return false;
   if (!isInteger(x)) {
-    fail(parseErrorText_P(ParseError::kBadNumber), static_cast<uint8_t>(i + 1));
+    failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
     return false;
   }
   if (!(x >= static_cast<float>(lo) && x <= static_cast<float>(hi))) {
-    failStatus(Status::kOutOfRange, static_cast<uint8_t>(i + 1));
+    failRange(static_cast<uint8_t>(i + 1));
     return false;
   }
   out = static_cast<int32_t>(x);
   return true;
 }
 
+bool Protocol::channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index) {
+  int32_t ch;
+  if (!intField(cmd, i, 0, 15, ch)) return false;
+  channel = static_cast<uint8_t>(ch);
+  if (!controller_.servoIndex(channel, index)) {
+    failStatus(Status::kNoSuchServo, static_cast<uint8_t>(i + 1));
+    return false;
+  }
+  return true;
+}
+
+const char* Protocol::mappingName_P() const {
+  return wordName_P(controller_.mapping() == Mapping::kPaper ? Word::kPaper : Word::kCc);
+}
+
+const char* Protocol::watchdogActionName_P() const {
+  return wordName_P(controller_.watchdogAction() == SafeAction::kRelax ? Word::kRelax
+                                                                       : Word::kHold);
+}
+
+const char* Protocol::calibrationSourceName_P() const {
+  return calibration_source_ == CalibrationStatus::kOk ? wordName_P(Word::kLoad) : kDefaults;
+}
+
 ENDO_NOINLINE Status Protocol::begin(uint32_t now_ms) {
   const Status status = controller_.begin(now_ms);
+  reply_has_checksum_ = false;
   if (status == Status::kBusError) {
-    reply_has_checksum_ = false;
     putP(kWarnNoBoard);
     endReply();
   }
@@ -299,7 +366,6 @@ ENDO_NOINLINE Status Protocol::begin(uint32_t now_ms) {
       controller_.setCalibration(calibration, now_ms);
     }
   }
-  reply_has_checksum_ = false;
   if (calibration_source_ != CalibrationStatus::kOk) {
     putP(kWarnCal);
     putP(calibrationStatusText_P(calibration_source_));
@@ -317,7 +383,7 @@ void Protocol::receive(char c, uint32_t now_ms) {
     controller_.feedWatchdog(now_ms);
     reply_has_sequence_ = false;
     reply_has_checksum_ = false;
-    fail(parseErrorText_P(ParseError::kLineTooLong));
+    failParse(ParseError::kLineTooLong);
   } else {
     handleLine(assembler_.line(), assembler_.length(), now_ms);
   }
@@ -328,8 +394,7 @@ Event Protocol::update(uint32_t now_ms) {
   const Event event = controller_.update(now_ms);
   reply_has_checksum_ = false;
   if (event == Event::kWatchdog) {
-    putP(kWarnWatchdog);
-    putUint(controller_.watchdogTimeout());
+    putKeyUint(kWarnWatchdog, controller_.watchdogTimeout());
     putP(kMs);
     putChar(',');
     putChar(' ');
@@ -354,7 +419,7 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
     if (error == ParseError::kBadChecksum || error == ParseError::kBadSequence) {
       reply_has_sequence_ = false;  // not to be trusted from a corrupt line
     }
-    fail(parseErrorText_P(error), error == ParseError::kBadNumber ? cmd.bad_field : 0);
+    failParse(error, cmd.bad_field);  // bad_field is 0 unless the error is kBadNumber
     return;
   }
   if (strict_ && (!cmd.has_checksum || !cmd.has_sequence) && cmd.id != CommandId::kStrict) {
@@ -366,8 +431,7 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
     // count advances for every intact line, accepted or not, so a gap means a lost line.
     if (cmd.sequence != 0 && sequence_started_ && cmd.sequence != expected_sequence_) {
       beginReply(false);
-      putP(kSequence);
-      putUint(expected_sequence_);
+      putKeyUint(kSequence, expected_sequence_);
       endReply();
       return;
     }
@@ -377,38 +441,32 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
   execute(cmd, now_ms);
 }
 
-void Protocol::putMove(Status status) {
+void Protocol::putMove(Status status, uint8_t range_field) {
   if (status != Status::kOk) {
-    failStatus(status);
+    failStatus(status, status == Status::kOutOfRange ? range_field : 0);
     return;
   }
   beginReply(true);
-  putP(kMove);
-  putUint(controller_.moveDuration());
+  putKeyUint(kMove, controller_.moveDuration());
   putP(kMs);
-  if (controller_.lastClamped()) {
-    putP(kClamped);
-    putUint(controller_.lastClamped());
-  }
+  const uint8_t clamped = controller_.lastClamped();
+  if (clamped) putKeyUint(kClamped, clamped);
   endReply();
 }
 
 bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose& pose) {
-  for (uint8_t f = field; f <= field + 1; ++f) {
-    if (!cmd.isNumber(f)) {
-      fail(parseErrorText_P(ParseError::kBadNumber), static_cast<uint8_t>(f + 1));
-      return false;
-    }
+  float t1;
+  float t2;
+  if (!numberField(cmd, field, t1) || !numberField(cmd, static_cast<uint8_t>(field + 1), t2)) {
+    return false;
   }
-  const float t1 = cmd.fields[field].number;
-  const float t2 = cmd.fields[field + 1].number;
   if (!(t1 >= -360.0f && t1 <= 360.0f)) {
-    failStatus(Status::kOutOfRange, static_cast<uint8_t>(field + 1));
+    failRange(static_cast<uint8_t>(field + 1));
     return false;
   }
   // The controller checks theta2 too; checking here names the field in the answer.
   if (!(t2 >= 0.0f && t2 * kRadPerDeg <= controller_.maxBend_rad(segment) + 1e-5f)) {
-    failStatus(Status::kOutOfRange, static_cast<uint8_t>(field + 2));
+    failRange(static_cast<uint8_t>(field + 2));
     return false;
   }
   pose.theta1_rad[segment] = t1 * kRadPerDeg;
@@ -422,11 +480,10 @@ void Protocol::putBends(uint8_t first, uint8_t last) {
     return;
   }
   beginReply(true);
+  const Pose& pose = controller_.pose();
   for (uint8_t i = first; i <= last; ++i) {
-    putChar(' ');
-    putFloat(controller_.pose().theta1_rad[i] * kDegPerRad, 2);
-    putChar(' ');
-    putFloat(controller_.pose().theta2_rad[i] * kDegPerRad, 2);
+    putKeyFloat(kSpace, pose.theta1_rad[i] * kDegPerRad, 2);
+    putKeyFloat(kSpace, pose.theta2_rad[i] * kDegPerRad, 2);
   }
   endReply();
 }
@@ -437,77 +494,48 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
   // "pose T1 T2 ..." (every segment) and "segment I T1 T2" share this path: a segment command
   // edits a copy of the commanded pose, so both are applied whole or not at all.
   const uint8_t n = controller_.segmentCount();
-  const bool whole = cmd.id == CommandId::kPose;
   uint8_t first = 0;
   uint8_t last = static_cast<uint8_t>(n - 1);
-  if (!whole) {
+  uint8_t offset = 0;
+  if (cmd.id != CommandId::kPose) {
     int32_t segment;
     if (!intField(cmd, 0, 0, n - 1, segment)) return;
     first = last = static_cast<uint8_t>(segment);
+    offset = 1;
   }
-  const uint8_t offset = whole ? 0 : 1;
   if (cmd.field_count == offset) {
     putBends(first, last);
     return;
   }
-  const uint8_t needed = static_cast<uint8_t>(offset + 2 * (last - first + 1));
-  if (cmd.field_count != needed) {
-    fail(parseErrorText_P(cmd.field_count < needed ? ParseError::kTooFewFields
-                                                   : ParseError::kTooManyFields));
-    return;
-  }
+  if (!needFields(cmd, static_cast<uint8_t>(offset + 2 * (last - first + 1)))) return;
   Pose pose = controller_.poseKnown() ? controller_.pose() : straightPose();
-  for (uint8_t i = first; i <= last; ++i) {
-    if (!readBend(cmd, static_cast<uint8_t>(offset + 2 * (i - first)), i, pose)) return;
+  for (uint8_t i = first; i <= last; ++i, offset = static_cast<uint8_t>(offset + 2)) {
+    if (!readBend(cmd, offset, i, pose)) return;
   }
-  const Status status = controller_.setPose(pose, now_ms);
-  if (status != Status::kOk) {
-    failStatus(status);
-    return;
-  }
-  putMove(status);
+  putMove(controller_.setPose(pose, now_ms), 0);
 }
 
 ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool pulse) {
-  int32_t channel;
-  if (!intField(cmd, 0, 0, 15, channel)) return;
+  uint8_t channel;
   uint8_t index;
-  if (!controller_.servoIndex(static_cast<uint8_t>(channel), index)) {
-    failStatus(Status::kNoSuchServo, 1);
-    return;
-  }
-  ServoConfig servo;
-  controller_.servoConfig(index, servo);
+  if (!channelField(cmd, 0, channel, index)) return;
   if (cmd.field_count == 1) {
+    ServoConfig servo;
+    controller_.servoConfig(index, servo);
     const float angle = controller_.servoAngle_deg(index, now_ms);
     beginReply(true);
-    putP(kAngle);
-    putFloat(angle, 2);
-    putP(kTarget);
-    putFloat(controller_.servoTarget_deg(index), 2);
-    putP(kPulse);
-    putFloat(servoAngleToPulse_us(servo, angle), 1);
-    putP(kTicks);
-    putUint(controller_.servoTicks(index, now_ms));
+    putKeyFloat(kAngle, angle, 2);
+    putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
+    putKeyFloat(kPulse, servoAngleToPulse_us(servo, angle), 1);
+    putKeyUint(kTicks, controller_.servoTicks(index, now_ms));
     endReply();
     return;
   }
-  if (!cmd.isNumber(1)) {
-    fail(parseErrorText_P(ParseError::kBadNumber), 2);
-    return;
-  }
-  const float value = cmd.fields[1].number;
-  Status status;
-  if (pulse) {
-    status = controller_.setServoPulse(static_cast<uint8_t>(channel), value, now_ms);
-  } else {
-    status = controller_.setServoAngle(static_cast<uint8_t>(channel), value, now_ms);
-  }
-  if (status != Status::kOk) {
-    failStatus(status, status == Status::kOutOfRange ? 2 : 0);
-    return;
-  }
-  putMove(status);
+  float value;
+  if (!numberField(cmd, 1, value)) return;
+  putMove(pulse ? controller_.setServoPulse(channel, value, now_ms)
+                : controller_.setServoAngle(channel, value, now_ms),
+          2);
 }
 
 ENDO_NOINLINE void Protocol::doGripper(const Command& cmd, uint32_t now_ms) {
@@ -516,67 +544,41 @@ ENDO_NOINLINE void Protocol::doGripper(const Command& cmd, uint32_t now_ms) {
     return;
   }
   const uint8_t index = controller_.tendonServoCount();
-  ServoConfig servo;
-  controller_.servoConfig(index, servo);
   if (cmd.field_count == 0) {
     beginReply(true);
-    putP(kAngle);
-    putFloat(controller_.servoAngle_deg(index, now_ms), 2);
-    putP(kTarget);
-    putFloat(controller_.servoTarget_deg(index), 2);
+    putKeyFloat(kAngle, controller_.servoAngle_deg(index, now_ms), 2);
+    putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
     endReply();
     return;
   }
-  GripperConfig gripper;
-  controller_.gripperConfig(gripper);
   float angle;
-  if (cmd.isWord(0, Word::kOpen)) {
-    angle = gripper.open_deg;
-  } else if (cmd.isWord(0, Word::kClose)) {
-    angle = gripper.closed_deg;
-  } else if (cmd.isNumber(0)) {
-    angle = cmd.fields[0].number;
-  } else {
-    fail(parseErrorText_P(ParseError::kBadNumber), 1);
+  if (cmd.fields[0].word == Word::kOpen || cmd.fields[0].word == Word::kClose) {
+    GripperConfig gripper;
+    controller_.gripperConfig(gripper);
+    angle = cmd.fields[0].word == Word::kOpen ? gripper.open_deg : gripper.closed_deg;
+  } else if (!numberField(cmd, 0, angle)) {
     return;
   }
-  const Status status = controller_.setGripper(angle, now_ms);
-  if (status != Status::kOk) {
-    failStatus(status, status == Status::kOutOfRange ? 1 : 0);
-    return;
-  }
-  putMove(status);
+  putMove(controller_.setGripper(angle, now_ms), 1);
 }
 
-ENDO_NOINLINE void Protocol::doLimits(const Command& cmd, uint32_t now_ms) {
-  (void)now_ms;
+ENDO_NOINLINE void Protocol::doLimits(const Command& cmd) {
   uint8_t first = 0;
   uint8_t last = static_cast<uint8_t>(controller_.servoCount() - 1);
   if (cmd.field_count == 1) {
-    int32_t channel;
-    if (!intField(cmd, 0, 0, 15, channel)) return;
-    uint8_t index;
-    if (!controller_.servoIndex(static_cast<uint8_t>(channel), index)) {
-      failStatus(Status::kNoSuchServo, 1);
-      return;
-    }
-    first = last = index;
+    uint8_t channel;
+    if (!channelField(cmd, 0, channel, first)) return;
+    last = first;
   }
   beginReply(true);
   for (uint8_t s = first; s <= last; ++s) {
     ServoConfig servo;
     controller_.servoConfig(s, servo);
-    putP(kCh);
-    putUint(servo.channel);
-    putP(kMin);
-    putFloat(servo.min_angle_deg, 1);
-    putP(kMax);
-    putFloat(servo.max_angle_deg, 1);
-    putP(kZero);
-    putFloat(servo.zero_deg, 2);
-    putP(kDir);
-    if (servo.direction < 0) putChar('-');
-    putChar('1');
+    putKeyUint(kCh, servo.channel);
+    putKeyFloat(kMin, servo.min_angle_deg, 1);
+    putKeyFloat(kMax, servo.max_angle_deg, 1);
+    putKeyFloat(kZero, servo.zero_deg, 2);
+    putDir(servo.direction);
   }
   endReply();
 }
@@ -588,36 +590,39 @@ ENDO_NOINLINE void Protocol::doStatus(uint32_t now_ms) {
   putP(state == MotionState::kMoving ? kMoving
                                      : (state == MotionState::kHolding ? kHolding : kRelaxed));
   putP(kMapping);
-  putP(controller_.mapping() == Mapping::kPaper ? wordName_P(Word::kPaper) : wordName_P(Word::kCc));
-  putP(kSpeed);
-  putFloat(controller_.maxSpeed(), 1);
-  putP(kDuration);
-  putUint(controller_.duration());
-  putP(kRemaining);  // time left in the move, for a program that waits for arrival
-  putUint(controller_.remaining_ms(now_ms));
-  putP(kClampedKey);
-  putUint(controller_.lastClamped());
+  putP(mappingName_P());
+  putKeyFloat(kSpeed, controller_.maxSpeed(), 1);
+  putKeyUint(kDuration, controller_.duration());
+  // time left in the move, for a program that waits for arrival
+  putKeyUint(kRemaining, controller_.remaining_ms(now_ms));
+  putKeyUint(kClampedKey, controller_.lastClamped());
   putP(kWatchdog);
-  if (controller_.watchdogTimeout() == 0) {
+  const uint32_t timeout = controller_.watchdogTimeout();
+  if (timeout == 0) {
     putP(kOff);
   } else {
-    putUint(controller_.watchdogTimeout());
+    putUint(timeout);
     putChar(',');
-    putP(controller_.watchdogAction() == SafeAction::kRelax ? wordName_P(Word::kRelax)
-                                                            : wordName_P(Word::kHold));
+    putP(watchdogActionName_P());
     if (controller_.watchdogTripped()) putP(kTripped);
   }
-  putP(kI2cErrors);
-  putUint(controller_.busErrors());
+  putKeyUint(kI2cErrors, controller_.busErrors());
   putP(kCalSource);
-  putP(calibration_source_ == CalibrationStatus::kOk ? wordName_P(Word::kLoad) : kDefaults);
+  putP(calibrationSourceName_P());
   putP(kStrict);
   putP(strict_ ? kOn : kOff);
-  if (sequence_started_) {
-    putP(kNextSeq);
-    putUint(expected_sequence_);
-  }
+  if (sequence_started_) putKeyUint(kNextSeq, expected_sequence_);
   endReply();
+}
+
+// Applies an edited calibration; false (answered) when the controller refuses a value.
+bool Protocol::applyCalibration(const Calibration& calibration, uint32_t now_ms, uint8_t field) {
+  const Status status = controller_.setCalibration(calibration, now_ms);
+  if (status == Status::kOutOfRange) {
+    failStatus(status, field);
+    return false;
+  }
+  return true;
 }
 
 ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
@@ -625,81 +630,59 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   Calibration calibration = controller_.calibration();
   if (sub == Word::kShow && cmd.field_count == 1) {
     beginReply(true);
-    putP(kOsc);
-    putUint(calibration.oscillator_hz);
-    putP(kPrescale);
-    putUint(controller_.prescale());
+    putKeyUint(kOsc, calibration.oscillator_hz);
+    putKeyUint(kPrescale, controller_.prescale());
     putP(kCalSource);
-    putP(calibration_source_ == CalibrationStatus::kOk ? wordName_P(Word::kLoad) : kDefaults);
+    putP(calibrationSourceName_P());
     endReply();
     return;
   }
   if (sub == Word::kSave || sub == Word::kLoad || sub == Word::kReset) {
-    if (cmd.field_count != 1) {
-      fail(parseErrorText_P(ParseError::kTooManyFields));
-      return;
-    }
+    if (!needFields(cmd, 1)) return;
     if (sub == Word::kReset) {
       Calibration defaults;
       controller_.defaultCalibration(defaults);
       const Status status = controller_.setCalibration(defaults, now_ms);
-      if (status != Status::kOk) {
-        failStatus(status);
-        return;
-      }
-      calibration_source_ = CalibrationStatus::kAbsent;
-      beginReply(true);
-      endReply();
+      if (status == Status::kOk) calibration_source_ = CalibrationStatus::kAbsent;
+      putResult(status);
       return;
     }
     if (store_ == 0) {
       fail(kNoStore);
       return;
     }
+    CalibrationStatus st;
     if (sub == Word::kSave) {
-      const CalibrationStatus st = saveCalibration(*store_, store_base_, calibration);
-      if (st != CalibrationStatus::kOk) {
-        fail(calibrationStatusText_P(st));
-        return;
-      }
-      calibration_source_ = CalibrationStatus::kOk;
-      beginReply(true);
-      putP(kSaved);
-      putUint(calibrationRecordSize(calibration.servo_count));
-      putP(kBytes);
-      endReply();
-      return;
+      st = saveCalibration(*store_, store_base_, calibration);
+    } else {
+      st = controller_.readCalibration(*store_, store_base_, calibration);
     }
-    Calibration loaded;
-    const CalibrationStatus st = controller_.readCalibration(*store_, store_base_, loaded);
     if (st != CalibrationStatus::kOk) {
       fail(calibrationStatusText_P(st));  // nothing changed: the calibration in use stays
       return;
     }
     calibration_source_ = CalibrationStatus::kOk;
-    putMove(controller_.setCalibration(loaded, now_ms));
+    if (sub == Word::kLoad) {
+      putMove(controller_.setCalibration(calibration, now_ms), 0);
+      return;
+    }
+    beginReply(true);
+    putKeyUint(kSaved, calibrationRecordSize(calibration.servo_count));
+    putP(kBytes);
+    endReply();
     return;
   }
   if (sub == Word::kOsc) {
-    if (cmd.field_count != 2) {
-      fail(parseErrorText_P(cmd.field_count < 2 ? ParseError::kTooFewFields
-                                                : ParseError::kTooManyFields));
-      return;
-    }
+    if (!needFields(cmd, 2)) return;
     int32_t hz;
     if (!intField(cmd, 1, static_cast<int32_t>(kMinOscillator_hz),
                   static_cast<int32_t>(kMaxOscillator_hz), hz)) {
       return;
     }
     calibration.oscillator_hz = static_cast<uint32_t>(hz);
-    const Status status = controller_.setCalibration(calibration, now_ms);
-    if (status == Status::kOutOfRange) {
-      failStatus(status, 2);
-      return;
-    }
+    if (!applyCalibration(calibration, now_ms, 2)) return;
     beginReply(true);
-    putP(kPrescale);
-    putUint(controller_.prescale());
+    putKeyUint(kPrescale, controller_.prescale());
     endReply();
     return;
   }
@@ -709,149 +692,104 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   }
   // Per-servo subcommands: cal show CH | cal jog CH DELTA | cal zero CH [ANGLE] | cal dir CH +-1
   if (cmd.field_count < 2) {
-    fail(parseErrorText_P(ParseError::kTooFewFields));
+    failParse(ParseError::kTooFewFields);
     return;
   }
-  int32_t channel;
-  if (!intField(cmd, 1, 0, 15, channel)) return;
+  uint8_t channel;
   uint8_t index;
-  if (!controller_.servoIndex(static_cast<uint8_t>(channel), index)) {
-    failStatus(Status::kNoSuchServo, 2);
-    return;
-  }
+  if (!channelField(cmd, 1, channel, index)) return;
   if (index >= calibration.servo_count) {
     fail(kNotTendon, 2);
     return;
   }
+  const float target = controller_.servoTarget_deg(index);
   if (sub == Word::kShow) {
-    if (cmd.field_count != 2) {
-      fail(parseErrorText_P(ParseError::kTooManyFields));
-      return;
-    }
+    if (!needFields(cmd, 2)) return;
     beginReply(true);
-    putP(kCh);
-    putUint(static_cast<uint32_t>(channel));
-    putP(kZero);
-    putFloat(calibration.zero_deg[index], 2);
-    putP(kDir);
-    if (calibration.direction[index] < 0) putChar('-');
-    putChar('1');
-    putP(kAngle);
-    putFloat(controller_.servoTarget_deg(index), 2);
+    putKeyUint(kCh, channel);
+    putKeyFloat(kZero, calibration.zero_deg[index], 2);
+    putDir(calibration.direction[index]);
+    putKeyFloat(kAngle, target, 2);
     endReply();
     return;
   }
+  if (sub == Word::kZero) {
+    float zero = target;
+    if (cmd.field_count == 3 && !numberField(cmd, 2, zero)) return;
+    calibration.zero_deg[index] = zero;
+    if (!applyCalibration(calibration, now_ms, 3)) return;
+    beginReply(true);
+    putKeyFloat(kZero, zero, 2);
+    endReply();
+    return;
+  }
+  // jog and dir take exactly one more field (the parser allows at most 3)
+  if (!needFields(cmd, 3)) return;
   if (sub == Word::kJog) {
-    if (cmd.field_count != 3) {
-      fail(parseErrorText_P(ParseError::kTooFewFields));
-      return;
-    }
-    if (!cmd.isNumber(2)) {
-      fail(parseErrorText_P(ParseError::kBadNumber), 3);
-      return;
-    }
-    const float delta = cmd.fields[2].number;
+    float delta;
+    if (!numberField(cmd, 2, delta)) return;
     if (!(delta >= -30.0f && delta <= 30.0f)) {  // a jog is a small step
-      failStatus(Status::kOutOfRange, 3);
+      failRange(3);
       return;
     }
-    const float target = controller_.servoTarget_deg(index) + delta;
-    const Status status = controller_.setServoAngle(static_cast<uint8_t>(channel), target, now_ms);
+    const Status status = controller_.setServoAngle(channel, target + delta, now_ms);
     if (status != Status::kOk) {
       failStatus(status, 3);
       return;
     }
     beginReply(true);
-    putP(kAngle);
-    putFloat(target, 2);
+    putKeyFloat(kAngle, target + delta, 2);
     endReply();
-    return;
-  }
-  if (sub == Word::kZero) {
-    float zero = controller_.servoTarget_deg(index);
-    if (cmd.field_count == 3) {
-      if (!cmd.isNumber(2)) {
-        fail(parseErrorText_P(ParseError::kBadNumber), 3);
-        return;
-      }
-      zero = cmd.fields[2].number;
-    }
-    calibration.zero_deg[index] = zero;
-    const Status status = controller_.setCalibration(calibration, now_ms);
-    if (status == Status::kOutOfRange) {
-      failStatus(status, 3);
-      return;
-    }
-    beginReply(true);
-    putP(kZero);
-    putFloat(zero, 2);
-    endReply();
-    return;
-  }
-  // dir
-  if (cmd.field_count != 3) {
-    fail(parseErrorText_P(ParseError::kTooFewFields));
     return;
   }
   int32_t dir;
   if (!intField(cmd, 2, -1, 1, dir)) return;
   if (dir == 0) {
-    failStatus(Status::kOutOfRange, 3);
+    failRange(3);
     return;
   }
   calibration.direction[index] = static_cast<int8_t>(dir);
-  const Status status = controller_.setCalibration(calibration, now_ms);
-  if (status == Status::kOutOfRange) {
-    failStatus(status, 3);
-    return;
-  }
-  beginReply(true);
-  endReply();
+  if (!applyCalibration(calibration, now_ms, 3)) return;
+  okEnd();
 }
 
 ENDO_NOINLINE void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
   if (cmd.field_count == 0) {
-    beginReply(true);
-    putChar(' ');
-    if (controller_.watchdogTimeout() == 0) {
+    beginOkSpace();
+    const uint32_t timeout = controller_.watchdogTimeout();
+    if (timeout == 0) {
       putP(kOff);
     } else {
-      putUint(controller_.watchdogTimeout());
+      putUint(timeout);
       putChar(' ');
-      putP(controller_.watchdogAction() == SafeAction::kRelax ? wordName_P(Word::kRelax)
-                                                              : wordName_P(Word::kHold));
+      putP(watchdogActionName_P());
     }
     endReply();
     return;
   }
-  if (cmd.isWord(0, Word::kOff)) {
-    if (cmd.field_count != 1) {
-      fail(parseErrorText_P(ParseError::kTooManyFields));
-      return;
-    }
-    controller_.setWatchdog(0, SafeAction::kHold, now_ms);
-    beginReply(true);
-    endReply();
-    return;
-  }
-  if (!cmd.isNumber(0)) {
-    fail(kWatchdogNeeds);
-    return;
-  }
-  int32_t timeout;
-  if (!intField(cmd, 0, 50, 60000, timeout)) return;
+  uint32_t timeout = 0;
   SafeAction action = SafeAction::kHold;
-  if (cmd.field_count == 2) {
-    if (cmd.isWord(1, Word::kRelax)) {
-      action = SafeAction::kRelax;
-    } else if (!cmd.isWord(1, Word::kHold)) {
+  if (cmd.isWord(0, Word::kOff)) {
+    if (!needFields(cmd, 1)) return;
+  } else {
+    if (!cmd.isNumber(0)) {
       fail(kWatchdogNeeds);
       return;
     }
+    int32_t ms;
+    if (!intField(cmd, 0, 50, 60000, ms)) return;
+    timeout = static_cast<uint32_t>(ms);
+    if (cmd.field_count == 2) {
+      if (cmd.isWord(1, Word::kRelax)) {
+        action = SafeAction::kRelax;
+      } else if (!cmd.isWord(1, Word::kHold)) {
+        fail(kWatchdogNeeds);
+        return;
+      }
+    }
   }
-  controller_.setWatchdog(static_cast<uint32_t>(timeout), action, now_ms);
-  beginReply(true);
-  endReply();
+  controller_.setWatchdog(timeout, action, now_ms);
+  okEnd();
 }
 
 void Protocol::execute(const Command& cmd, uint32_t now_ms) {
@@ -860,19 +798,15 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
       beginReply(true);
       putP(kCommands);
       for (uint8_t id = 0; id < static_cast<uint8_t>(CommandId::kCount); ++id) {
-        putChar(' ');
-        putP(commandName_P(static_cast<CommandId>(id)));
+        putKeyP(kSpace, commandName_P(static_cast<CommandId>(id)));
       }
       endReply();
       return;
     case CommandId::kVersion:
       beginReply(true);
-      putP(kVersion);
-      putUint(ENDO_PROTOCOL_VERSION);
-      putP(kSegments);
-      putUint(controller_.segmentCount());
-      putP(kServos);
-      putUint(controller_.servoCount());
+      putKeyUint(kVersion, ENDO_PROTOCOL_VERSION);
+      putKeyUint(kSegments, controller_.segmentCount());
+      putKeyUint(kServos, controller_.servoCount());
       endReply();
       return;
     case CommandId::kPose:
@@ -880,84 +814,74 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
       doPose(cmd, now_ms);
       return;
     case CommandId::kServo:
-      doServo(cmd, now_ms, false);
-      return;
     case CommandId::kPulse:
-      doServo(cmd, now_ms, true);
+      doServo(cmd, now_ms, cmd.id == CommandId::kPulse);
       return;
     case CommandId::kGripper:
       doGripper(cmd, now_ms);
       return;
-    case CommandId::kSpeed:
+    case CommandId::kSpeed: {
       if (cmd.field_count == 0) {
-        beginReply(true);
-        putChar(' ');
+        beginOkSpace();
         putFloat(controller_.maxSpeed(), 1);
         endReply();
-      } else if (!cmd.isNumber(0)) {
-        fail(parseErrorText_P(ParseError::kBadNumber), 1);
-      } else if (controller_.setMaxSpeed(cmd.fields[0].number) != Status::kOk) {
-        failStatus(Status::kOutOfRange, 1);
-      } else {
-        beginReply(true);
-        endReply();
+        return;
       }
+      float speed;
+      if (!numberField(cmd, 0, speed)) return;
+      if (controller_.setMaxSpeed(speed) != Status::kOk) {
+        failRange(1);
+        return;
+      }
+      okEnd();
       return;
-    case CommandId::kDuration:
+    }
+    case CommandId::kDuration: {
       if (cmd.field_count == 0) {
-        beginReply(true);
-        putChar(' ');
+        beginOkSpace();
         putUint(controller_.duration());
         endReply();
-      } else {
-        int32_t ms;
-        if (!intField(cmd, 0, 0, static_cast<int32_t>(kMaxDuration_ms), ms)) return;
-        controller_.setDuration(static_cast<uint32_t>(ms));
-        beginReply(true);
-        endReply();
+        return;
       }
+      int32_t ms;
+      if (!intField(cmd, 0, 0, static_cast<int32_t>(kMaxDuration_ms), ms)) return;
+      controller_.setDuration(static_cast<uint32_t>(ms));
+      okEnd();
       return;
+    }
     case CommandId::kMapping:
+    case CommandId::kStrict: {
+      const bool mapping = cmd.id == CommandId::kMapping;
       if (cmd.field_count == 0) {
-        beginReply(true);
-        putChar(' ');
-        putP(controller_.mapping() == Mapping::kPaper ? wordName_P(Word::kPaper)
-                                                      : wordName_P(Word::kCc));
+        beginOkSpace();
+        putP(mapping ? mappingName_P() : (strict_ ? kOn : kOff));
         endReply();
-      } else if (cmd.isWord(0, Word::kPaper) || cmd.isWord(0, Word::kCc)) {
-        controller_.setMapping(cmd.isWord(0, Word::kPaper) ? Mapping::kPaper
-                                                           : Mapping::kConstantCurvature);
-        beginReply(true);
-        endReply();
+        return;
+      }
+      const Word word = cmd.fields[0].word;
+      if (mapping && (word == Word::kPaper || word == Word::kCc)) {
+        controller_.setMapping(word == Word::kPaper ? Mapping::kPaper
+                                                    : Mapping::kConstantCurvature);
+      } else if (!mapping && (word == Word::kOn || word == Word::kOff)) {
+        strict_ = word == Word::kOn;
       } else {
         fail(kExpected, 1);
+        return;
       }
-      return;
-    case CommandId::kStop: {
-      const Status status = controller_.stop(now_ms);
-      if (status != Status::kOk) {
-        failStatus(status);
-      } else {
-        beginReply(true);
-        endReply();
-      }
+      okEnd();
       return;
     }
-    case CommandId::kRelax: {
-      const Status status = controller_.relax();
-      if (status != Status::kOk) {
-        failStatus(status);
-      } else {
-        beginReply(true);
-        endReply();
-      }
+    case CommandId::kStop:
+      putResult(controller_.stop(now_ms));
       return;
-    }
+    case CommandId::kRelax:
+      putResult(controller_.relax());
+      return;
     case CommandId::kStatus:
       doStatus(now_ms);
       return;
     case CommandId::kLimits:
-      doLimits(cmd, now_ms);
+      doLimits(cmd);
       return;
     case CommandId::kCal:
       if (cmd.fields[0].word == Word::kNone) {
@@ -969,24 +893,10 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
     case CommandId::kWatchdog:
       doWatchdog(cmd, now_ms);
       return;
-    case CommandId::kStrict:
-      if (cmd.field_count == 0) {
-        beginReply(true);
-        putChar(' ');
-        putP(strict_ ? kOn : kOff);
-        endReply();
-      } else if (cmd.isWord(0, Word::kOn) || cmd.isWord(0, Word::kOff)) {
-        strict_ = cmd.isWord(0, Word::kOn);
-        beginReply(true);
-        endReply();
-      } else {
-        fail(kExpected, 1);
-      }
-      return;
     case CommandId::kCount:
       break;
   }
-  fail(parseErrorText_P(ParseError::kUnknownCommand));
+  failParse(ParseError::kUnknownCommand);
 }
 
 }  // namespace endo

@@ -91,18 +91,38 @@ class Protocol {
 
  private:
   void execute(const Command& cmd, uint32_t now_ms);
+  // Answers: beginReply(), the data, endReply(); or one of the fail...() calls.
   void beginReply(bool ok);
+  void beginOkSpace();
   void endReply();
+  void okEnd();
   void fail(const char* reason_P, uint8_t field = 0);
   void failStatus(Status status, uint8_t field = 0);
+  void failParse(ParseError error, uint8_t field = 0);
+  void failRange(uint8_t field);
+  void putResult(Status status);
   void put(const char* text, uint8_t length);
   void putP(const char* text_P);
+  void putKeyP(const char* key_P, const char* text_P) {
+    putP(key_P);
+    putP(text_P);
+  }
   void putChar(char c);
   void putUint(uint32_t value);
   void putFloat(float value, uint8_t decimals);
-  void putMove(Status status);
-  void putKey(const char* key_P);
+  void putKeyUint(const char* key_P, uint32_t value);
+  void putKeyFloat(const char* key_P, float value, uint8_t decimals);
+  void putDir(int8_t direction);
+  void putMove(Status status, uint8_t range_field);
+  // Field checks: true when the field is acceptable; otherwise the line is answered.
+  bool needFields(const Command& cmd, uint8_t n);
+  bool numberField(const Command& cmd, uint8_t i, float& out);
   bool intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out);
+  bool channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index);
+  const char* mappingName_P() const;
+  const char* watchdogActionName_P() const;
+  const char* calibrationSourceName_P() const;
+  bool applyCalibration(const Calibration& calibration, uint32_t now_ms, uint8_t field);
   void doPose(const Command& cmd, uint32_t now_ms);
   bool readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose& pose);
   void putBends(uint8_t first, uint8_t last);
@@ -110,7 +130,7 @@ class Protocol {
   void doGripper(const Command& cmd, uint32_t now_ms);
   void doCal(const Command& cmd, uint32_t now_ms);
   void doWatchdog(const Command& cmd, uint32_t now_ms);
-  void doLimits(const Command& cmd, uint32_t now_ms);
+  void doLimits(const Command& cmd);
   void doStatus(uint32_t now_ms);
 
   Controller& controller_;
