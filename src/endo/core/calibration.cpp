@@ -2,6 +2,7 @@
 
 #include <string.h>
 
+#include "command_parser.h"
 #include "progmem.h"
 
 namespace endo {
@@ -10,13 +11,10 @@ namespace {
 const uint8_t kMagic0 = 0x45;  // 'E'
 const uint8_t kMagic1 = 0x4E;  // 'N'
 
-const char kStOk[] ENDO_PROGMEM = "ok";
-const char kStAbsent[] ENDO_PROGMEM = "absent";
-const char kStVersion[] ENDO_PROGMEM = "other version";
-const char kStCrc[] ENDO_PROGMEM = "bad crc";
-const char kStMismatch[] ENDO_PROGMEM = "servo count mismatch";
-const char kStRange[] ENDO_PROGMEM = "value out of range";
-const char kStSmall[] ENDO_PROGMEM = "store too small";
+// Reason texts in CalibrationStatus order, back to back (nthString_P).
+const char kStatusTexts[] ENDO_PROGMEM =
+    "ok\0absent\0other version\0bad crc\0servo count mismatch\0value out of range\0store too "
+    "small";
 
 // Moves n bytes between RAM and the store (to the store when writing), folding each into
 // the CRC. One routine for both directions keeps the record layout in one place.
@@ -161,14 +159,10 @@ CalibrationStatus saveCalibration(ByteStore& store, uint16_t base, const Calibra
   return CalibrationStatus::kOk;
 }
 
-// In enum order, in flash: a switch would become a lookup table in RAM on AVR.
-const char* const kCalibrationStatusTexts[] ENDO_PROGMEM = {
-    kStOk, kStAbsent, kStVersion, kStCrc, kStMismatch, kStRange, kStSmall};
-
 const char* calibrationStatusText_P(CalibrationStatus status) {
-  const uint8_t i = static_cast<uint8_t>(status);
-  if (i >= sizeof kCalibrationStatusTexts / sizeof kCalibrationStatusTexts[0]) return kStAbsent;
-  return readProgmemPointer(&kCalibrationStatusTexts[i]);
+  uint8_t i = static_cast<uint8_t>(status);
+  if (i > static_cast<uint8_t>(CalibrationStatus::kTooSmall)) i = 1;  // "absent"
+  return nthString_P(kStatusTexts, i);
 }
 
 }  // namespace endo

@@ -6,36 +6,25 @@ namespace endo {
 
 namespace {
 
-// Command names and field counts, in CommandId order. Kept in flash: on the Uno every string
-// literal would otherwise be copied into the 2 KB of RAM at start-up.
-struct CommandSpec {
-  char name[9];
-  uint8_t min_fields;
-  uint8_t max_fields;
-};
+// Command names (in CommandId order), words (in Word order, kNone's empty name first) and
+// reason texts (in ParseError order from kEmpty), each a list of NUL-terminated strings back
+// to back: no padding to the longest name, no table of pointers. Kept in flash: on the Uno
+// every string literal would otherwise be copied into the 2 KB of RAM at start-up.
+const char kCommandNames[] ENDO_PROGMEM =
+    "help\0version\0pose\0segment\0servo\0pulse\0gripper\0speed\0duration\0mapping\0stop\0"
+    "relax\0status\0limits\0cal\0watchdog\0strict";
 
-const CommandSpec kCommands[static_cast<uint8_t>(CommandId::kCount)] ENDO_PROGMEM = {
-    {"help", 0, 0},     {"version", 0, 0}, {"pose", 0, kMaxFields}, {"segment", 1, 3},
-    {"servo", 1, 2},    {"pulse", 1, 2},   {"gripper", 0, 1},       {"speed", 0, 1},
-    {"duration", 0, 1}, {"mapping", 0, 1}, {"stop", 0, 0},          {"relax", 0, 0},
-    {"status", 0, 0},   {"limits", 0, 1},  {"cal", 1, 3},           {"watchdog", 0, 2},
-    {"strict", 0, 1},
-};
+// Fields a command takes: minimum in the high nibble, maximum in the low one.
+const uint8_t kFieldCounts[static_cast<uint8_t>(CommandId::kCount)] ENDO_PROGMEM = {
+    0x00, 0x00, kMaxFields, 0x13, 0x12, 0x12, 0x01, 0x01, 0x01,
+    0x01, 0x00, 0x00,       0x00, 0x01, 0x13, 0x02, 0x01};
 
-const char kWords[static_cast<uint8_t>(Word::kCount)][6] ENDO_PROGMEM = {
-    "",     "open", "close", "hold", "relax", "paper", "cc",    "on",  "off",
-    "show", "jog",  "zero",  "dir",  "save",  "load",  "reset", "osc",
-};
+const char kWordNames[] ENDO_PROGMEM =
+    "\0open\0close\0hold\0relax\0paper\0cc\0on\0off\0show\0jog\0zero\0dir\0save\0load\0reset\0osc";
 
-const char kErrEmpty[] ENDO_PROGMEM = "empty line";
-const char kErrTooLong[] ENDO_PROGMEM = "line too long";
-const char kErrBadChar[] ENDO_PROGMEM = "bad character";
-const char kErrUnknown[] ENDO_PROGMEM = "unknown command";
-const char kErrNumber[] ENDO_PROGMEM = "bad number";
-const char kErrTooMany[] ENDO_PROGMEM = "too many fields";
-const char kErrTooFew[] ENDO_PROGMEM = "too few fields";
-const char kErrChecksum[] ENDO_PROGMEM = "bad checksum";
-const char kErrSequence[] ENDO_PROGMEM = "bad sequence number";
+const char kParseErrorTexts[] ENDO_PROGMEM =
+    "empty line\0line too long\0bad character\0unknown command\0bad number\0too many "
+    "fields\0too few fields\0bad checksum\0bad sequence number";
 
 bool isSeparator(char c) { return c == ' ' || c == '\t' || c == ','; }
 
@@ -48,13 +37,24 @@ int8_t hexValue(char c) {
   return -1;
 }
 
-// True when text[0..length) equals the NUL-terminated flash string name_P, ignoring case.
-bool equalsProgmem(const char* text, uint8_t length, const char* name_P) {
-  for (uint8_t i = 0; i < length; ++i) {
-    const char expected = readProgmemChar(name_P + i);
-    if (expected == '\0' || toLower(text[i]) != expected) return false;
+// Index of text[0..length) in a list of `count` names (nthString_P), ignoring case; count
+// when it is none of them.
+uint8_t findName(const char* text, uint8_t length, const char* names_P, uint8_t count) {
+  uint8_t i = 0;
+  uint8_t k = 0;  // characters of the name read so far
+  bool match = true;
+  for (;;) {
+    const char c = readProgmemChar(names_P++);
+    if (c == '\0') {
+      if (match && k == length) return i;
+      if (++i == count) return i;
+      k = 0;
+      match = true;
+    } else {
+      if (k >= length || toLower(text[k]) != c) match = false;
+      ++k;
+    }
   }
-  return readProgmemChar(name_P + length) == '\0';
 }
 
 // Finds the next token in [pos, end): returns its start and length, or false at the end.
@@ -69,6 +69,13 @@ bool nextToken(const char* line, uint8_t end, uint8_t& pos, uint8_t& start, uint
 
 }  // namespace
 
+const char* nthString_P(const char* strings_P, uint8_t n) {
+  while (n) {
+    if (readProgmemChar(strings_P++) == '\0') --n;
+  }
+  return strings_P;
+}
+
 uint8_t lineChecksum(const char* text, uint8_t length) {
   uint8_t x = 0;
   for (uint8_t i = 0; i < length; ++i) x = static_cast<uint8_t>(x ^ static_cast<uint8_t>(text[i]));
@@ -76,37 +83,34 @@ uint8_t lineChecksum(const char* text, uint8_t length) {
 }
 
 bool parseNumber(const char* text, uint8_t length, float& value) {
-  uint8_t i = 0;
-  bool negative = false;
-  if (i < length && (text[i] == '+' || text[i] == '-')) {
-    negative = text[i] == '-';
-    ++i;
-  }
+  const char* const end = text + length;
+  const char sign = length ? *text : '\0';
+  if (sign == '+' || sign == '-') ++text;
   // Integer and fraction digits are accumulated exactly in 32 bits, then combined once, so
   // "12.5" is exactly 12.5f (float parsing by repeated multiplication drifts).
   uint32_t mantissa = 0;
   uint8_t digits = 0;
   uint8_t fraction_digits = 0;
   bool seen_point = false;
-  for (; i < length; ++i) {
-    const char c = text[i];
-    if (c == '.') {
-      if (seen_point) return false;
+  for (; text < end; ++text) {
+    const char c = *text;
+    if (c == '.' && !seen_point) {
       seen_point = true;
-    } else if (c >= '0' && c <= '9') {
-      if (++digits > 9) return false;
-      mantissa = mantissa * 10u + static_cast<uint32_t>(c - '0');
-      if (seen_point) ++fraction_digits;
-    } else {
-      return false;
+      continue;
     }
+    const uint8_t d = static_cast<uint8_t>(c - '0');  // a second '.' is no digit either
+    if (d > 9 || ++digits > 9) return false;
+    mantissa = mantissa * 10u + d;
+    if (seen_point) ++fraction_digits;
   }
   if (digits == 0) return false;
   float result = static_cast<float>(mantissa);
-  float scale = 1.0f;
-  for (uint8_t k = 0; k < fraction_digits; ++k) scale *= 10.0f;
-  result /= scale;
-  value = negative ? -result : result;
+  if (fraction_digits) {  // integers, most of a pose's fields, skip the division
+    float scale = 1.0f;   // 10^k is exact in a float for every k <= 9
+    for (uint8_t k = 0; k < fraction_digits; ++k) scale *= 10.0f;
+    result /= scale;
+  }
+  value = sign == '-' ? -result : result;
   return true;
 }
 
@@ -164,25 +168,24 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
     if (!nextToken(line, end, pos, start, token_length)) return ParseError::kUnknownCommand;
   }
 
-  uint8_t id = 0;
-  for (; id < static_cast<uint8_t>(CommandId::kCount); ++id) {
-    if (equalsProgmem(line + start, token_length, kCommands[id].name)) break;
-  }
+  const uint8_t id =
+      findName(line + start, token_length, kCommandNames, static_cast<uint8_t>(CommandId::kCount));
   if (id == static_cast<uint8_t>(CommandId::kCount)) return ParseError::kUnknownCommand;
   out.id = static_cast<CommandId>(id);
-  CommandSpec spec;
-  copyFromProgmem(&spec, &kCommands[id], sizeof spec);
+  const uint8_t counts =
+      static_cast<uint8_t>(readProgmemChar(reinterpret_cast<const char*>(&kFieldCounts[id])));
+  const uint8_t max_fields = static_cast<uint8_t>(counts & 15);
 
   while (nextToken(line, end, pos, start, token_length)) {
-    if (out.field_count >= spec.max_fields) return ParseError::kTooManyFields;
+    if (out.field_count >= max_fields) return ParseError::kTooManyFields;
     Field& field = out.fields[out.field_count];
     field.word = Word::kNone;
     field.number = 0.0f;
     if (!parseNumber(line + start, token_length, field.number)) {
-      uint8_t w = 1;
-      for (; w < static_cast<uint8_t>(Word::kCount); ++w) {
-        if (equalsProgmem(line + start, token_length, kWords[w])) break;
-      }
+      // Words from kOpen: the list's first name is kNone's, the empty one.
+      const uint8_t w = static_cast<uint8_t>(
+          1 + findName(line + start, token_length, kWordNames + 1,
+                       static_cast<uint8_t>(static_cast<uint8_t>(Word::kCount) - 1)));
       if (w == static_cast<uint8_t>(Word::kCount)) {
         out.bad_field = static_cast<uint8_t>(out.field_count + 1);
         return ParseError::kBadNumber;
@@ -191,27 +194,32 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
     }
     ++out.field_count;
   }
-  if (out.field_count < spec.min_fields) return ParseError::kTooFewFields;
+  if (out.field_count < (counts >> 4)) return ParseError::kTooFewFields;
   return ParseError::kNone;
 }
 
+namespace {
+uint8_t wrap(uint8_t i, uint8_t count) {
+  while (i >= count) i = static_cast<uint8_t>(i - count);
+  return i;
+}
+}  // namespace
+
 const char* commandName_P(CommandId id) {
-  return kCommands[static_cast<uint8_t>(id) % static_cast<uint8_t>(CommandId::kCount)].name;
+  return nthString_P(kCommandNames,
+                     wrap(static_cast<uint8_t>(id), static_cast<uint8_t>(CommandId::kCount)));
 }
 
 const char* wordName_P(Word word) {
-  return kWords[static_cast<uint8_t>(word) % static_cast<uint8_t>(Word::kCount)];
+  return nthString_P(kWordNames,
+                     wrap(static_cast<uint8_t>(word), static_cast<uint8_t>(Word::kCount)));
 }
 
-// In enum order, in flash: a switch would become a lookup table in RAM on AVR.
-const char* const kParseErrorTexts[] ENDO_PROGMEM = {
-    kErrEmpty,  kErrEmpty,   kErrTooLong, kErrBadChar,  kErrUnknown,
-    kErrNumber, kErrTooMany, kErrTooFew,  kErrChecksum, kErrSequence};
-
 const char* parseErrorText_P(ParseError error) {
-  const uint8_t i = static_cast<uint8_t>(error);
-  if (i >= sizeof kParseErrorTexts / sizeof kParseErrorTexts[0]) return kErrEmpty;
-  return readProgmemPointer(&kParseErrorTexts[i]);
+  uint8_t i = static_cast<uint8_t>(error);
+  // kNone and values past the last reason read as kEmpty's text, the first of the list.
+  if (i == 0 || i > static_cast<uint8_t>(ParseError::kBadSequence)) i = 1;
+  return nthString_P(kParseErrorTexts, static_cast<uint8_t>(i - 1));
 }
 
 }  // namespace endo

@@ -136,6 +136,10 @@ const char* wordName_P(Word word);
 /// Reason text in program memory, as sent after "error: ".
 const char* parseErrorText_P(ParseError error);
 
+/// The string after the first n of a list of NUL-terminated strings stored back to back in
+/// program memory (n = 0: the first).
+const char* nthString_P(const char* strings_P, uint8_t n);
+
 }  // namespace endo
 
 #endif  // ENDO_CORE_COMMAND_PARSER_H

@@ -515,17 +515,23 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
   putMove(controller_.setPose(pose, now_ms), 0);
 }
 
+// "ok angle=A target=T": the start of the answer to "servo CH" and "gripper".
+float Protocol::putAngles(uint8_t index, uint32_t now_ms) {
+  const float angle = controller_.servoAngle_deg(index, now_ms);
+  beginReply(true);
+  putKeyFloat(kAngle, angle, 2);
+  putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
+  return angle;
+}
+
 ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool pulse) {
   uint8_t channel;
   uint8_t index;
   if (!channelField(cmd, 0, channel, index)) return;
   if (cmd.field_count == 1) {
+    const float angle = putAngles(index, now_ms);
     ServoConfig servo;
     controller_.servoConfig(index, servo);
-    const float angle = controller_.servoAngle_deg(index, now_ms);
-    beginReply(true);
-    putKeyFloat(kAngle, angle, 2);
-    putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
     putKeyFloat(kPulse, servoAngleToPulse_us(servo, angle), 1);
     putKeyUint(kTicks, controller_.servoTicks(index, now_ms));
     endReply();
@@ -545,9 +551,7 @@ ENDO_NOINLINE void Protocol::doGripper(const Command& cmd, uint32_t now_ms) {
   }
   const uint8_t index = controller_.tendonServoCount();
   if (cmd.field_count == 0) {
-    beginReply(true);
-    putKeyFloat(kAngle, controller_.servoAngle_deg(index, now_ms), 2);
-    putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
+    putAngles(index, now_ms);
     endReply();
     return;
   }
@@ -732,13 +736,14 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
       failRange(3);
       return;
     }
-    const Status status = controller_.setServoAngle(channel, target + delta, now_ms);
+    const float angle = target + delta;
+    const Status status = controller_.setServoAngle(channel, angle, now_ms);
     if (status != Status::kOk) {
       failStatus(status, 3);
       return;
     }
     beginReply(true);
-    putKeyFloat(kAngle, target + delta, 2);
+    putKeyFloat(kAngle, angle, 2);
     endReply();
     return;
   }

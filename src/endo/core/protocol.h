@@ -126,6 +126,7 @@ class Protocol {
   void doPose(const Command& cmd, uint32_t now_ms);
   bool readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose& pose);
   void putBends(uint8_t first, uint8_t last);
+  float putAngles(uint8_t index, uint32_t now_ms);
   void doServo(const Command& cmd, uint32_t now_ms, bool pulse);
   void doGripper(const Command& cmd, uint32_t now_ms);
   void doCal(const Command& cmd, uint32_t now_ms);
