@@ -110,7 +110,8 @@ bool parseNumber(const char* text, uint8_t length, float& value) {
     for (uint8_t k = 0; k < fraction_digits; ++k) scale *= 10.0f;
     result /= scale;
   }
-  value = sign == '-' ? -result : result;
+  if (sign == '-') result = -result;
+  value = result;
   return true;
 }
 

@@ -71,6 +71,10 @@ const char kDefaults[] ENDO_PROGMEM = "defaults";
 const char kSpace[] ENDO_PROGMEM = " ";
 
 bool isInteger(float x) { return floorf(x) == x; }
+
+char hexDigit(uint8_t nibble) {
+  return static_cast<char>(nibble < 10 ? '0' + nibble : 'A' - 10 + nibble);
+}
 }  // namespace
 
 // --- Formatting --------------------------------------------------------------------------
@@ -252,20 +256,18 @@ void Protocol::beginOkSpace() {
 }
 
 void Protocol::endReply() {
-  // Answers to a checksummed line carry a checksum too, computed the same way.
   char tail[5];
-  uint8_t n = 0;
+  char* p = tail;
+  // Answers to a checksummed line carry a checksum too, computed the same way.
   if (reply_has_checksum_) {
-    tail[n++] = '*';
-    for (uint8_t shift = 4;; shift = 0) {
-      const uint8_t nibble = static_cast<uint8_t>((reply_checksum_ >> shift) & 15);
-      tail[n++] = static_cast<char>(nibble < 10 ? '0' + nibble : 'A' - 10 + nibble);
-      if (shift == 0) break;
-    }
+    const uint8_t x = reply_checksum_;
+    *p++ = '*';
+    *p++ = hexDigit(static_cast<uint8_t>(x >> 4));
+    *p++ = hexDigit(static_cast<uint8_t>(x & 15));
   }
-  tail[n++] = '\r';
-  tail[n++] = '\n';
-  out_.write(tail, n);
+  *p++ = '\r';
+  *p++ = '\n';
+  out_.write(tail, static_cast<uint8_t>(p - tail));
 }
 
 void Protocol::okEnd() {
@@ -312,14 +314,14 @@ bool Protocol::numberField(const Command& cmd, uint8_t i, float& out) {
   return true;
 }
 
-bool Protocol::intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out) {
+bool Protocol::intField(const Command& cmd, uint8_t i, float lo, float hi, int32_t& out) {
   float x;
   if (!numberField(cmd, i, x)) return false;
   if (!isInteger(x)) {
     failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
     return false;
   }
-  if (!(x >= static_cast<float>(lo) && x <= static_cast<float>(hi))) {
+  if (!(x >= lo && x <= hi)) {
     failRange(static_cast<uint8_t>(i + 1));
     return false;
   }
@@ -329,7 +331,7 @@ bool Protocol::intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, i
 
 bool Protocol::channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index) {
   int32_t ch;
-  if (!intField(cmd, i, 0, 15, ch)) return false;
+  if (!intField(cmd, i, 0.0f, 15.0f, ch)) return false;
   channel = static_cast<uint8_t>(ch);
   if (!controller_.servoIndex(channel, index)) {
     failStatus(Status::kNoSuchServo, static_cast<uint8_t>(i + 1));
@@ -499,7 +501,7 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
   uint8_t offset = 0;
   if (cmd.id != CommandId::kPose) {
     int32_t segment;
-    if (!intField(cmd, 0, 0, n - 1, segment)) return;
+    if (!intField(cmd, 0, 0.0f, static_cast<float>(n - 1), segment)) return;
     first = last = static_cast<uint8_t>(segment);
     offset = 1;
   }
@@ -679,8 +681,8 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   if (sub == Word::kOsc) {
     if (!needFields(cmd, 2)) return;
     int32_t hz;
-    if (!intField(cmd, 1, static_cast<int32_t>(kMinOscillator_hz),
-                  static_cast<int32_t>(kMaxOscillator_hz), hz)) {
+    if (!intField(cmd, 1, static_cast<float>(kMinOscillator_hz),
+                  static_cast<float>(kMaxOscillator_hz), hz)) {
       return;
     }
     calibration.oscillator_hz = static_cast<uint32_t>(hz);
@@ -748,7 +750,7 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
     return;
   }
   int32_t dir;
-  if (!intField(cmd, 2, -1, 1, dir)) return;
+  if (!intField(cmd, 2, -1.0f, 1.0f, dir)) return;
   if (dir == 0) {
     failRange(3);
     return;
@@ -782,7 +784,7 @@ ENDO_NOINLINE void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
       return;
     }
     int32_t ms;
-    if (!intField(cmd, 0, 50, 60000, ms)) return;
+    if (!intField(cmd, 0, 50.0f, 60000.0f, ms)) return;
     timeout = static_cast<uint32_t>(ms);
     if (cmd.field_count == 2) {
       if (cmd.isWord(1, Word::kRelax)) {
@@ -849,7 +851,7 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
         return;
       }
       int32_t ms;
-      if (!intField(cmd, 0, 0, static_cast<int32_t>(kMaxDuration_ms), ms)) return;
+      if (!intField(cmd, 0, 0.0f, static_cast<float>(kMaxDuration_ms), ms)) return;
       controller_.setDuration(static_cast<uint32_t>(ms));
       okEnd();
       return;

@@ -117,7 +117,7 @@ class Protocol {
   // Field checks: true when the field is acceptable; otherwise the line is answered.
   bool needFields(const Command& cmd, uint8_t n);
   bool numberField(const Command& cmd, uint8_t i, float& out);
-  bool intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out);
+  bool intField(const Command& cmd, uint8_t i, float lo, float hi, int32_t& out);
   bool channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index);
   const char* mappingName_P() const;
   const char* watchdogActionName_P() const;
