@@ -799,6 +799,47 @@ ENDO_NOINLINE void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
   okEnd();
 }
 
+// speed, duration, mapping and strict: "ok VALUE" without a field, "ok" after setting it. Out
+// of line, so that its locals stay out of the frame under every pose (see doPose).
+ENDO_NOINLINE void Protocol::doSetting(const Command& cmd) {
+  const CommandId id = cmd.id;
+  if (cmd.field_count == 0) {
+    beginOkSpace();
+    if (id == CommandId::kSpeed) {
+      putFloat(controller_.maxSpeed(), 1);
+    } else if (id == CommandId::kDuration) {
+      putUint(controller_.duration());
+    } else {
+      putP(id == CommandId::kMapping ? mappingName_P() : (strict_ ? kOn : kOff));
+    }
+    endReply();
+    return;
+  }
+  if (id == CommandId::kSpeed) {
+    float speed;
+    if (!numberField(cmd, 0, speed)) return;
+    if (controller_.setMaxSpeed(speed) != Status::kOk) {
+      failRange(1);
+      return;
+    }
+  } else if (id == CommandId::kDuration) {
+    int32_t ms;
+    if (!intField(cmd, 0, 0.0f, static_cast<float>(kMaxDuration_ms), ms)) return;
+    controller_.setDuration(static_cast<uint32_t>(ms));
+  } else {
+    const Word word = cmd.fields[0].word;
+    if (id == CommandId::kMapping && (word == Word::kPaper || word == Word::kCc)) {
+      controller_.setMapping(word == Word::kPaper ? Mapping::kPaper : Mapping::kConstantCurvature);
+    } else if (id == CommandId::kStrict && (word == Word::kOn || word == Word::kOff)) {
+      strict_ = word == Word::kOn;
+    } else {
+      fail(kExpected, 1);
+      return;
+    }
+  }
+  okEnd();
+}
+
 void Protocol::execute(const Command& cmd, uint32_t now_ms) {
   switch (cmd.id) {
     case CommandId::kHelp:
@@ -827,57 +868,12 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
     case CommandId::kGripper:
       doGripper(cmd, now_ms);
       return;
-    case CommandId::kSpeed: {
-      if (cmd.field_count == 0) {
-        beginOkSpace();
-        putFloat(controller_.maxSpeed(), 1);
-        endReply();
-        return;
-      }
-      float speed;
-      if (!numberField(cmd, 0, speed)) return;
-      if (controller_.setMaxSpeed(speed) != Status::kOk) {
-        failRange(1);
-        return;
-      }
-      okEnd();
-      return;
-    }
-    case CommandId::kDuration: {
-      if (cmd.field_count == 0) {
-        beginOkSpace();
-        putUint(controller_.duration());
-        endReply();
-        return;
-      }
-      int32_t ms;
-      if (!intField(cmd, 0, 0.0f, static_cast<float>(kMaxDuration_ms), ms)) return;
-      controller_.setDuration(static_cast<uint32_t>(ms));
-      okEnd();
-      return;
-    }
+    case CommandId::kSpeed:
+    case CommandId::kDuration:
     case CommandId::kMapping:
-    case CommandId::kStrict: {
-      const bool mapping = cmd.id == CommandId::kMapping;
-      if (cmd.field_count == 0) {
-        beginOkSpace();
-        putP(mapping ? mappingName_P() : (strict_ ? kOn : kOff));
-        endReply();
-        return;
-      }
-      const Word word = cmd.fields[0].word;
-      if (mapping && (word == Word::kPaper || word == Word::kCc)) {
-        controller_.setMapping(word == Word::kPaper ? Mapping::kPaper
-                                                    : Mapping::kConstantCurvature);
-      } else if (!mapping && (word == Word::kOn || word == Word::kOff)) {
-        strict_ = word == Word::kOn;
-      } else {
-        fail(kExpected, 1);
-        return;
-      }
-      okEnd();
+    case CommandId::kStrict:
+      doSetting(cmd);
       return;
-    }
     case CommandId::kStop:
       putResult(controller_.stop(now_ms));
       return;

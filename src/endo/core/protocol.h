@@ -133,6 +133,7 @@ class Protocol {
   void doWatchdog(const Command& cmd, uint32_t now_ms);
   void doLimits(const Command& cmd);
   void doStatus(uint32_t now_ms);
+  void doSetting(const Command& cmd);
 
   Controller& controller_;
   TextSink& out_;
