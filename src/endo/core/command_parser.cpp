@@ -57,14 +57,13 @@ uint8_t findName(const char* text, uint8_t length, const char* names_P, uint8_t 
   }
 }
 
-// Finds the next token in [pos, end): returns its start and length, or false at the end.
-bool nextToken(const char* line, uint8_t end, uint8_t& pos, uint8_t& start, uint8_t& length) {
-  while (pos < end && isSeparator(line[pos])) ++pos;
-  if (pos >= end) return false;
-  start = pos;
-  while (pos < end && !isSeparator(line[pos])) ++pos;
-  length = static_cast<uint8_t>(pos - start);
-  return true;
+// Skips the separators at p; returns the length of the token that starts there (0: none
+// before end).
+uint8_t nextToken(const char*& p, const char* end) {
+  while (p < end && isSeparator(*p)) ++p;
+  const char* q = p;
+  while (q < end && !isSeparator(*q)) ++q;
+  return static_cast<uint8_t>(q - p);
 }
 
 }  // namespace
@@ -122,70 +121,70 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
   out.has_checksum = false;
   out.bad_field = 0;
   if (length > kMaxLineLength) return ParseError::kLineTooLong;
-  for (uint8_t i = 0; i < length; ++i) {
-    const uint8_t c = static_cast<uint8_t>(line[i]);
+  const char* end = line + length;
+  for (const char* p = line; p < end; ++p) {
+    const uint8_t c = static_cast<uint8_t>(*p);
     if ((c < 0x20 && c != '\t') || c > 0x7E) return ParseError::kBadCharacter;
   }
 
   // Checksum: "*hh" after the last '*', optionally followed by separators.
-  uint8_t end = length;
-  for (uint8_t i = length; i > 0; --i) {
-    if (line[i - 1] != '*') continue;
-    uint8_t k = i;
+  for (const char* star = end; star > line;) {
+    if (*--star != '*') continue;
+    const char* p = star + 1;
     uint8_t hex_digits = 0;
     uint8_t given = 0;
-    while (k < length && hexValue(line[k]) >= 0) {
-      given = static_cast<uint8_t>((given << 4) | static_cast<uint8_t>(hexValue(line[k])));
-      ++hex_digits;
-      ++k;
+    for (; p < end; ++p, ++hex_digits) {
+      const int8_t v = hexValue(*p);
+      if (v < 0) break;
+      given = static_cast<uint8_t>((given << 4) | static_cast<uint8_t>(v));
     }
-    while (k < length && isSeparator(line[k])) ++k;
-    if (hex_digits != 2 || k != length) return ParseError::kBadChecksum;
-    if (lineChecksum(line, static_cast<uint8_t>(i - 1)) != given) return ParseError::kBadChecksum;
+    while (p < end && isSeparator(*p)) ++p;
+    if (hex_digits != 2 || p != end ||
+        lineChecksum(line, static_cast<uint8_t>(star - line)) != given) {
+      return ParseError::kBadChecksum;
+    }
     out.has_checksum = true;
-    end = static_cast<uint8_t>(i - 1);
+    end = star;
     break;
   }
 
-  uint8_t pos = 0;
-  uint8_t start = 0;
-  uint8_t token_length = 0;
-  if (!nextToken(line, end, pos, start, token_length)) {
-    return out.has_checksum ? ParseError::kUnknownCommand : ParseError::kEmpty;
-  }
+  const char* p = line;
+  uint8_t n = nextToken(p, end);
+  if (n == 0) return out.has_checksum ? ParseError::kUnknownCommand : ParseError::kEmpty;
 
   // Optional sequence number "#n", 0..65535.
-  if (line[start] == '#') {
-    if (token_length < 2 || token_length > 6) return ParseError::kBadSequence;
+  if (*p == '#') {
+    if (n < 2 || n > 6) return ParseError::kBadSequence;
     uint32_t seq = 0;
-    for (uint8_t i = 1; i < token_length; ++i) {
-      const char c = line[start + i];
-      if (c < '0' || c > '9') return ParseError::kBadSequence;
-      seq = seq * 10u + static_cast<uint32_t>(c - '0');
+    for (uint8_t i = 1; i < n; ++i) {
+      const uint8_t d = static_cast<uint8_t>(p[i] - '0');
+      if (d > 9) return ParseError::kBadSequence;
+      seq = seq * 10u + d;
     }
     if (seq > 65535u) return ParseError::kBadSequence;
     out.has_sequence = true;
     out.sequence = static_cast<uint16_t>(seq);
-    if (!nextToken(line, end, pos, start, token_length)) return ParseError::kUnknownCommand;
+    p += n;
+    n = nextToken(p, end);
+    if (n == 0) return ParseError::kUnknownCommand;
   }
 
-  const uint8_t id =
-      findName(line + start, token_length, kCommandNames, static_cast<uint8_t>(CommandId::kCount));
+  const uint8_t id = findName(p, n, kCommandNames, static_cast<uint8_t>(CommandId::kCount));
   if (id == static_cast<uint8_t>(CommandId::kCount)) return ParseError::kUnknownCommand;
   out.id = static_cast<CommandId>(id);
   const uint8_t counts =
       static_cast<uint8_t>(readProgmemChar(reinterpret_cast<const char*>(&kFieldCounts[id])));
-  const uint8_t max_fields = static_cast<uint8_t>(counts & 15);
+  p += n;
 
-  while (nextToken(line, end, pos, start, token_length)) {
-    if (out.field_count >= max_fields) return ParseError::kTooManyFields;
+  while ((n = nextToken(p, end)) != 0) {
+    if (out.field_count >= (counts & 15)) return ParseError::kTooManyFields;
     Field& field = out.fields[out.field_count];
     field.word = Word::kNone;
     field.number = 0.0f;
-    if (!parseNumber(line + start, token_length, field.number)) {
+    if (!parseNumber(p, n, field.number)) {
       // Words from kOpen: the list's first name is kNone's, the empty one.
       const uint8_t w = static_cast<uint8_t>(
-          1 + findName(line + start, token_length, kWordNames + 1,
+          1 + findName(p, n, kWordNames + 1,
                        static_cast<uint8_t>(static_cast<uint8_t>(Word::kCount) - 1)));
       if (w == static_cast<uint8_t>(Word::kCount)) {
         out.bad_field = static_cast<uint8_t>(out.field_count + 1);
@@ -194,6 +193,7 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
       field.word = static_cast<Word>(w);
     }
     ++out.field_count;
+    p += n;
   }
   if (out.field_count < (counts >> 4)) return ParseError::kTooFewFields;
   return ParseError::kNone;
