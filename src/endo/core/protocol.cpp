@@ -467,12 +467,13 @@ bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose
     return false;
   }
   // The controller checks theta2 too; checking here names the field in the answer.
-  if (!(t2 >= 0.0f && t2 * kRadPerDeg <= controller_.maxBend_rad(segment) + 1e-5f)) {
+  const float t2_rad = t2 * kRadPerDeg;
+  if (!(t2 >= 0.0f && t2_rad <= controller_.maxBend_rad(segment) + 1e-5f)) {
     failRange(static_cast<uint8_t>(field + 2));
     return false;
   }
   pose.theta1_rad[segment] = t1 * kRadPerDeg;
-  pose.theta2_rad[segment] = t2 * kRadPerDeg;
+  pose.theta2_rad[segment] = t2_rad;
   return true;
 }
 
