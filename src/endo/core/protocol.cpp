@@ -17,6 +17,7 @@ const char kError[] ENDO_PROGMEM = "error: ";
 const char kField[] ENDO_PROGMEM = " (field ";
 const char kMove[] ENDO_PROGMEM = " move ";
 const char kMs[] ENDO_PROGMEM = " ms";
+const char kMsComma[] ENDO_PROGMEM = " ms, ";
 const char kClamped[] ENDO_PROGMEM = " clamped ";
 const char kClampedKey[] ENDO_PROGMEM = " clamped=";
 const char kCommands[] ENDO_PROGMEM = " commands:";
@@ -397,9 +398,7 @@ Event Protocol::update(uint32_t now_ms) {
   reply_has_checksum_ = false;
   if (event == Event::kWatchdog) {
     putKeyUint(kWarnWatchdog, controller_.watchdogTimeout());
-    putP(kMs);
-    putChar(',');
-    putChar(' ');
+    putP(kMsComma);
     putP(controller_.watchdogAction() == SafeAction::kRelax ? kRelaxed : kHolding);
     endReply();
   } else if (event == Event::kBusError) {
