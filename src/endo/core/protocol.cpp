@@ -589,7 +589,9 @@ ENDO_NOINLINE void Protocol::doLimits(const Command& cmd) {
   endReply();
 }
 
-ENDO_NOINLINE void Protocol::doStatus(uint32_t now_ms) {
+// doStatus and doWatchdog may be inlined into execute(): their locals are a few bytes (the
+// pose path's peak stack grows by 7 B, 908 B in PoseBenchmark), their prologues are not.
+void Protocol::doStatus(uint32_t now_ms) {
   beginReply(true);
   putP(kState);
   const MotionState state = controller_.state();
@@ -760,7 +762,7 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   okEnd();
 }
 
-ENDO_NOINLINE void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
+void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
   if (cmd.field_count == 0) {
     beginOkSpace();
     const uint32_t timeout = controller_.watchdogTimeout();
