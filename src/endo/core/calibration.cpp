@@ -130,17 +130,17 @@ CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const R
   if (header[0] != kMagic0 || header[1] != kMagic1) return CalibrationStatus::kAbsent;
   if (header[2] != kCalibrationVersion) return CalibrationStatus::kBadVersion;
   if (header[3] != n) return CalibrationStatus::kMismatch;
-  Calibration read;
-  read = Calibration();
-  read.servo_count = n;
-  crc = transferBody(source, address, read, false, crc);
+  // Read over the defaults (same count, zeros past it), which are put back on any failure:
+  // no second record on the stack.
+  crc = transferBody(source, address, out, false, crc);
   uint8_t stored[2];
   transfer(source, address, stored, 2, false, 0);
-  if (static_cast<uint16_t>(stored[0] | (stored[1] << 8)) != crc) return CalibrationStatus::kBadCrc;
-  const CalibrationStatus status = checkCalibration(read, robot);
-  if (status != CalibrationStatus::kOk) return status;
-  out = read;
-  return CalibrationStatus::kOk;
+  CalibrationStatus status = CalibrationStatus::kBadCrc;
+  if (static_cast<uint16_t>(stored[0] | (stored[1] << 8)) == crc) {
+    status = checkCalibration(out, robot);
+  }
+  if (status != CalibrationStatus::kOk) calibrationDefaults(robot, out);
+  return status;
 }
 
 CalibrationStatus saveCalibration(ByteStore& store, uint16_t base, const Calibration& calibration) {
@@ -149,11 +149,12 @@ CalibrationStatus saveCalibration(ByteStore& store, uint16_t base, const Calibra
   if (static_cast<uint32_t>(base) + calibrationRecordSize(n) > store.size()) {
     return CalibrationStatus::kTooSmall;
   }
-  Calibration copy = calibration;
+  // Writing only reads the calibration: the cast lets one routine serve both directions.
+  Calibration& source = const_cast<Calibration&>(calibration);
   uint16_t address = base;
   uint8_t header[4] = {kMagic0, kMagic1, kCalibrationVersion, n};
   uint16_t crc = transfer(store, address, header, 4, true, 0xFFFF);
-  crc = transferBody(store, address, copy, true, crc);
+  crc = transferBody(store, address, source, true, crc);
   uint8_t tail[2] = {static_cast<uint8_t>(crc & 0xFF), static_cast<uint8_t>(crc >> 8)};
   transfer(store, address, tail, 2, true, 0);
   return CalibrationStatus::kOk;
