@@ -53,37 +53,66 @@ class RamStore : public endo::ByteStore {
   uint8_t bytes[1024];
 };
 
-// Ticks bounds for the limits at any calibrated oscillator the protocol accepts.
-void setBounds(LimitCheckingBus& bus) {
+// Widens bus's bounds by the ticks of each servo's limits at oscillator osc.
+void addBounds(LimitCheckingBus& bus, uint32_t osc) {
+  const endo::RobotConfig& r = kEndoRobot;
+  const uint8_t p = endo::pca9685Prescale(osc, r.pca9685.frame_hz);
+  for (uint8_t i = 0; i < r.segment_count; ++i) {
+    for (uint8_t k = 0; k < r.segments[i].tendon_count; ++k) {
+      const endo::ServoConfig& s = r.segments[i].tendons[k].servo;
+      const uint16_t a = endo::pulseToTicks(endo::servoAngleToPulse_us(s, s.min_angle_deg), osc, p);
+      const uint16_t b = endo::pulseToTicks(endo::servoAngleToPulse_us(s, s.max_angle_deg), osc, p);
+      if (a < bus.lo[s.channel]) bus.lo[s.channel] = a;
+      if (b > bus.hi[s.channel]) bus.hi[s.channel] = b;
+    }
+  }
+  endo::ServoConfig g{};
+  g.min_pulse_us = r.gripper.min_pulse_us;
+  g.max_pulse_us = r.gripper.max_pulse_us;
+  g.range_deg = r.gripper.range_deg;
+  const uint16_t a = endo::pulseToTicks(endo::servoAngleToPulse_us(g, r.gripper.open_deg), osc, p);
+  const uint16_t b =
+      endo::pulseToTicks(endo::servoAngleToPulse_us(g, r.gripper.closed_deg), osc, p);
+  if (a < bus.lo[r.gripper.channel]) bus.lo[r.gripper.channel] = a;
+  if (b > bus.hi[r.gripper.channel]) bus.hi[r.gripper.channel] = b;
+}
+
+// Ticks bounds for the limits at any calibrated oscillator the protocol accepts. Ticks are not
+// monotonic in the oscillator: the prescale is rounded, so within one prescale value ticks grow
+// with the oscillator and drop where the prescale steps up ("cal osc 21000000" writes fewer
+// ticks than both ends of the range). The extremes are at the ends of each prescale's range:
+// every prescale step is found (1 kHz scan, then bisection to the exact hertz) and both of its
+// sides are included. Computed once: the robot and the range never change.
+const LimitCheckingBus& bounds() {
+  static LimitCheckingBus bus;
+  static bool done = false;
+  if (done) return bus;
   for (int ch = 0; ch < 16; ++ch) {
     bus.lo[ch] = 0xFFFF;
     bus.hi[ch] = 0;
   }
-  const endo::RobotConfig& r = kEndoRobot;
-  for (uint32_t osc : {endo::kMinOscillator_hz, endo::kMaxOscillator_hz}) {
-    const uint8_t p = endo::pca9685Prescale(osc, r.pca9685.frame_hz);
-    for (uint8_t i = 0; i < r.segment_count; ++i) {
-      for (uint8_t k = 0; k < r.segments[i].tendon_count; ++k) {
-        const endo::ServoConfig& s = r.segments[i].tendons[k].servo;
-        const uint16_t a =
-            endo::pulseToTicks(endo::servoAngleToPulse_us(s, s.min_angle_deg), osc, p);
-        const uint16_t b =
-            endo::pulseToTicks(endo::servoAngleToPulse_us(s, s.max_angle_deg), osc, p);
-        if (a < bus.lo[s.channel]) bus.lo[s.channel] = a;
-        if (b > bus.hi[s.channel]) bus.hi[s.channel] = b;
+  const float frame_hz = kEndoRobot.pca9685.frame_hz;
+  addBounds(bus, endo::kMinOscillator_hz);
+  addBounds(bus, endo::kMaxOscillator_hz);
+  uint32_t prev = endo::kMinOscillator_hz;
+  for (uint32_t osc = prev + 1000; prev < endo::kMaxOscillator_hz; prev = osc, osc += 1000) {
+    if (osc > endo::kMaxOscillator_hz) osc = endo::kMaxOscillator_hz;
+    if (endo::pca9685Prescale(osc, frame_hz) == endo::pca9685Prescale(prev, frame_hz)) continue;
+    uint32_t lo = prev;  // same prescale as prev
+    uint32_t hi = osc;   // a larger one
+    while (hi - lo > 1) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      if (endo::pca9685Prescale(mid, frame_hz) == endo::pca9685Prescale(prev, frame_hz)) {
+        lo = mid;
+      } else {
+        hi = mid;
       }
     }
-    endo::ServoConfig g{};
-    g.min_pulse_us = r.gripper.min_pulse_us;
-    g.max_pulse_us = r.gripper.max_pulse_us;
-    g.range_deg = r.gripper.range_deg;
-    const uint16_t a =
-        endo::pulseToTicks(endo::servoAngleToPulse_us(g, r.gripper.open_deg), osc, p);
-    const uint16_t b =
-        endo::pulseToTicks(endo::servoAngleToPulse_us(g, r.gripper.closed_deg), osc, p);
-    if (a < bus.lo[r.gripper.channel]) bus.lo[r.gripper.channel] = a;
-    if (b > bus.hi[r.gripper.channel]) bus.hi[r.gripper.channel] = b;
+    addBounds(bus, lo);
+    addBounds(bus, hi);
   }
+  done = true;
+  return bus;
 }
 
 size_t countAnswers(const std::string& out) {
@@ -107,7 +136,11 @@ size_t countAnswers(const std::string& out) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   LimitCheckingBus bus;
-  setBounds(bus);
+  const LimitCheckingBus& limits = bounds();
+  for (int ch = 0; ch < 16; ++ch) {
+    bus.lo[ch] = limits.lo[ch];
+    bus.hi[ch] = limits.hi[ch];
+  }
   Sink sink;
   RamStore store;
   endo::Controller controller(&kEndoRobot, bus, endo::Mapping::kPaper);
