@@ -648,9 +648,8 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   if (sub == Word::kSave || sub == Word::kLoad || sub == Word::kReset) {
     if (!needFields(cmd, 1)) return;
     if (sub == Word::kReset) {
-      Calibration defaults;
-      controller_.defaultCalibration(defaults);
-      const Status status = controller_.setCalibration(defaults, now_ms);
+      controller_.defaultCalibration(calibration);
+      const Status status = controller_.setCalibration(calibration, now_ms);
       if (status == Status::kOk) calibration_source_ = CalibrationStatus::kAbsent;
       putResult(status);
       return;
