@@ -2,6 +2,7 @@
 
 #include <string.h>
 
+#include "command_parser.h"
 #include "progmem.h"
 
 namespace endo {
@@ -10,13 +11,10 @@ namespace {
 const uint8_t kMagic0 = 0x45;  // 'E'
 const uint8_t kMagic1 = 0x4E;  // 'N'
 
-const char kStOk[] ENDO_PROGMEM = "ok";
-const char kStAbsent[] ENDO_PROGMEM = "absent";
-const char kStVersion[] ENDO_PROGMEM = "other version";
-const char kStCrc[] ENDO_PROGMEM = "bad crc";
-const char kStMismatch[] ENDO_PROGMEM = "servo count mismatch";
-const char kStRange[] ENDO_PROGMEM = "value out of range";
-const char kStSmall[] ENDO_PROGMEM = "store too small";
+// Reason texts in CalibrationStatus order, back to back (nthString_P).
+const char kStatusTexts[] ENDO_PROGMEM =
+    "ok\0absent\0other version\0bad crc\0servo count mismatch\0value out of range\0store too "
+    "small";
 
 // Moves n bytes between RAM and the store (to the store when writing), folding each into
 // the CRC. One routine for both directions keeps the record layout in one place.
@@ -132,17 +130,17 @@ CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const R
   if (header[0] != kMagic0 || header[1] != kMagic1) return CalibrationStatus::kAbsent;
   if (header[2] != kCalibrationVersion) return CalibrationStatus::kBadVersion;
   if (header[3] != n) return CalibrationStatus::kMismatch;
-  Calibration read;
-  read = Calibration();
-  read.servo_count = n;
-  crc = transferBody(source, address, read, false, crc);
+  // Read over the defaults (same count, zeros past it), which are put back on any failure:
+  // no second record on the stack.
+  crc = transferBody(source, address, out, false, crc);
   uint8_t stored[2];
   transfer(source, address, stored, 2, false, 0);
-  if (static_cast<uint16_t>(stored[0] | (stored[1] << 8)) != crc) return CalibrationStatus::kBadCrc;
-  const CalibrationStatus status = checkCalibration(read, robot);
-  if (status != CalibrationStatus::kOk) return status;
-  out = read;
-  return CalibrationStatus::kOk;
+  CalibrationStatus status = CalibrationStatus::kBadCrc;
+  if (static_cast<uint16_t>(stored[0] | (stored[1] << 8)) == crc) {
+    status = checkCalibration(out, robot);
+  }
+  if (status != CalibrationStatus::kOk) calibrationDefaults(robot, out);
+  return status;
 }
 
 CalibrationStatus saveCalibration(ByteStore& store, uint16_t base, const Calibration& calibration) {
@@ -151,24 +149,21 @@ CalibrationStatus saveCalibration(ByteStore& store, uint16_t base, const Calibra
   if (static_cast<uint32_t>(base) + calibrationRecordSize(n) > store.size()) {
     return CalibrationStatus::kTooSmall;
   }
-  Calibration copy = calibration;
+  // Writing only reads the calibration: the cast lets one routine serve both directions.
+  Calibration& source = const_cast<Calibration&>(calibration);
   uint16_t address = base;
   uint8_t header[4] = {kMagic0, kMagic1, kCalibrationVersion, n};
   uint16_t crc = transfer(store, address, header, 4, true, 0xFFFF);
-  crc = transferBody(store, address, copy, true, crc);
+  crc = transferBody(store, address, source, true, crc);
   uint8_t tail[2] = {static_cast<uint8_t>(crc & 0xFF), static_cast<uint8_t>(crc >> 8)};
   transfer(store, address, tail, 2, true, 0);
   return CalibrationStatus::kOk;
 }
 
-// In enum order, in flash: a switch would become a lookup table in RAM on AVR.
-const char* const kCalibrationStatusTexts[] ENDO_PROGMEM = {
-    kStOk, kStAbsent, kStVersion, kStCrc, kStMismatch, kStRange, kStSmall};
-
 const char* calibrationStatusText_P(CalibrationStatus status) {
-  const uint8_t i = static_cast<uint8_t>(status);
-  if (i >= sizeof kCalibrationStatusTexts / sizeof kCalibrationStatusTexts[0]) return kStAbsent;
-  return readProgmemPointer(&kCalibrationStatusTexts[i]);
+  uint8_t i = static_cast<uint8_t>(status);
+  if (i > static_cast<uint8_t>(CalibrationStatus::kTooSmall)) i = 1;  // "absent"
+  return nthString_P(kStatusTexts, i);
 }
 
 }  // namespace endo
