@@ -138,7 +138,7 @@ __attribute__((noinline)) uint32_t timeLoadRobot(const endo::Controller& control
 // Cycles of the controller's share of a pose (the protocol's share is the rest of "pose
 // compute"): the calibrated robot copy, setPose (validate, map, clamp, plan) and the first
 // update() (interpolate, write).
-void controllerBreakdown(endo::Controller& controller, uint32_t& now) {
+__attribute__((noinline)) void controllerBreakdown(endo::Controller& controller, uint32_t& now) {
   endo::Command cmd;
   uint32_t load = 0, set = 0, write = 0;
   for (uint8_t i = 0; i < kPoseCount; ++i) {
