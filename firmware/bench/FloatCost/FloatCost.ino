@@ -5,8 +5,9 @@
 // Each figure is one call timed with Timer1 at clk/1, interrupts off, operands volatile so the
 // compiler cannot fold them; the timer read itself is subtracted ("empty"). Output: one line
 // per operation, then the sketch sleeps with interrupts off (simavr exits).
-#include <avr/sleep.h>
 #include <math.h>
+
+#include "../bench_support.h"
 
 namespace {
 
@@ -65,11 +66,7 @@ void setup() {
   TIME("int32 multiply", r32 = i32 * 12345L);
   TIME("int32 divide", r32 = i32 / 10L);
   sei();
-  Serial.println(F("done"));
-  Serial.flush();
-  cli();
-  sleep_enable();
-  sleep_cpu();
+  endBenchmark();
 }
 
 void loop() {}

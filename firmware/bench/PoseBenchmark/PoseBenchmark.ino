@@ -11,7 +11,8 @@
 // Output: one line per figure, then the sketch sleeps with interrupts off (simavr exits).
 #include <EndoContinuum.h>
 #include <avr/interrupt.h>
-#include <avr/sleep.h>
+
+#include "../bench_support.h"
 
 namespace {
 
@@ -216,11 +217,7 @@ void setup() {
     Serial.println(F("paper mapping, core calls alone:"));
     breakdown(endo::Mapping::kPaper);
   }
-  Serial.println(F("done"));
-  Serial.flush();
-  cli();
-  sleep_enable();
-  sleep_cpu();
+  endBenchmark();
 }
 
 void loop() {}
