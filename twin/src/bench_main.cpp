@@ -89,72 +89,67 @@ static int run(int argc, char** argv) {
   app.add_option("--robot", robot_path, "robot description");
   app.add_flag("--builtin-robot", builtin, "13 default servos instead of a description");
   CLI11_PARSE(app, argc, argv);
-  try {
 #ifdef ENDO_TWIN_HAVE_DESCRIPTION
-    if (!builtin) {
-      opt.robot = endo::host::loadRobotDescription(
-                      robot_path.empty() ? endo::host::defaultRobotPath() : robot_path)
-                      .core;
-      opt.have_robot = true;
-    }
+  if (!builtin) {
+    opt.robot = endo::host::loadRobotDescription(robot_path.empty() ? endo::host::defaultRobotPath()
+                                                                    : robot_path)
+                    .core;
+    opt.have_robot = true;
+  }
 #endif
-    endo::twin::Twin twin(opt);
-    if (!twin.runUntilOutput(boot_text, boot_s * 1e6)) {
-      std::fprintf(stderr, "endo-twin-bench: no '%s' within %.1f s of boot\n", boot_text.c_str(),
-                   boot_s);
-      return 1;
-    }
-    twin.runFor_us(50000);
-    twin.takeUartOutput();
-    const double f = twin.frequency_hz();
-    std::printf("%-28s %10s %10s %8s %6s %6s %10s %10s %9s\n", "line", "cycles_med", "cycles_max",
-                "cpu_us", "i2c_B", "stops", "i2c400_us", "hw_est_us", "rate_hz");
-    for (const std::string& line : lines) {
-      std::vector<uint64_t> cycles;
-      Sample s;
-      const double t0 = twin.time_s();
-      for (int i = 0; i < repeat; ++i) {
-        s = measure(twin, line, settle_us);
-        if (s.reply.empty()) {
-          std::fprintf(stderr, "endo-twin-bench: no reply to '%s'\n", line.c_str());
-          return 1;
-        }
-        cycles.push_back(s.cycles);
-      }
-      // Sustained rate: the same line again and again, each sent as soon as the previous
-      // reply's final line arrived (what a host streaming at the firmware's baud rate gets).
-      const double r0 = twin.time_s();
-      for (int i = 0; i < repeat; ++i) {
-        twin.writeUart(line + "\n");
-        std::string text;
-        if (runUntilReply(twin, text, 2e6).empty()) {
-          std::fprintf(stderr, "endo-twin-bench: no reply to '%s'\n", line.c_str());
-          return 1;
-        }
-      }
-      const double per_s = (twin.time_s() - r0) / repeat;
-      (void)t0;
-      std::sort(cycles.begin(), cycles.end());
-      const uint64_t med = cycles[cycles.size() / 2];
-      const double bits = 9.0 * s.bytes + 2.0 * s.stops;  // 9 bits a byte, START and STOP
-      const double sim_bus_us = bits * 1.0;               // simavr: 1 us per bit
-      const double real_bus_us = bits / 0.4;              // 400 kHz
-      const double cpu_us = med / f * 1e6;
-      std::printf("%-28s %10llu %10llu %8.1f %6llu %6llu %10.1f %10.1f %9.1f   %s\n",
-                  line.substr(0, 28).c_str(), static_cast<unsigned long long>(med),
-                  static_cast<unsigned long long>(cycles.back()), cpu_us,
-                  static_cast<unsigned long long>(s.bytes),
-                  static_cast<unsigned long long>(s.stops), real_bus_us,
-                  cpu_us - sim_bus_us + real_bus_us, per_s > 0 ? 1.0 / per_s : 0.0,
-                  s.reply.c_str());
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "endo-twin-bench: %s\n", e.what());
+  endo::twin::Twin twin(opt);
+  if (!twin.runUntilOutput(boot_text, boot_s * 1e6)) {
+    std::fprintf(stderr, "endo-twin-bench: no '%s' within %.1f s of boot\n", boot_text.c_str(),
+                 boot_s);
     return 1;
+  }
+  twin.runFor_us(50000);
+  twin.takeUartOutput();
+  const double f = twin.frequency_hz();
+  std::printf("%-28s %10s %10s %8s %6s %6s %10s %10s %9s\n", "line", "cycles_med", "cycles_max",
+              "cpu_us", "i2c_B", "stops", "i2c400_us", "hw_est_us", "rate_hz");
+  for (const std::string& line : lines) {
+    std::vector<uint64_t> cycles;
+    Sample s;
+    const double t0 = twin.time_s();
+    for (int i = 0; i < repeat; ++i) {
+      s = measure(twin, line, settle_us);
+      if (s.reply.empty()) {
+        std::fprintf(stderr, "endo-twin-bench: no reply to '%s'\n", line.c_str());
+        return 1;
+      }
+      cycles.push_back(s.cycles);
+    }
+    // Sustained rate: the same line again and again, each sent as soon as the previous
+    // reply's final line arrived (what a host streaming at the firmware's baud rate gets).
+    const double r0 = twin.time_s();
+    for (int i = 0; i < repeat; ++i) {
+      twin.writeUart(line + "\n");
+      std::string text;
+      if (runUntilReply(twin, text, 2e6).empty()) {
+        std::fprintf(stderr, "endo-twin-bench: no reply to '%s'\n", line.c_str());
+        return 1;
+      }
+    }
+    const double per_s = (twin.time_s() - r0) / repeat;
+    (void)t0;
+    std::sort(cycles.begin(), cycles.end());
+    const uint64_t med = cycles[cycles.size() / 2];
+    const double bits = 9.0 * s.bytes + 2.0 * s.stops;  // 9 bits a byte, START and STOP
+    const double sim_bus_us = bits * 1.0;               // simavr: 1 us per bit
+    const double real_bus_us = bits / 0.4;              // 400 kHz
+    const double cpu_us = med / f * 1e6;
+    std::printf("%-28s %10llu %10llu %8.1f %6llu %6llu %10.1f %10.1f %9.1f   %s\n",
+                line.substr(0, 28).c_str(), static_cast<unsigned long long>(med),
+                static_cast<unsigned long long>(cycles.back()), cpu_us,
+                static_cast<unsigned long long>(s.bytes), static_cast<unsigned long long>(s.stops),
+                real_bus_us, cpu_us - sim_bus_us + real_bus_us, per_s > 0 ? 1.0 / per_s : 0.0,
+                s.reply.c_str());
   }
   return 0;
 }
 
+// Errors thrown anywhere in run() end here: one message, exit code 1.
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);

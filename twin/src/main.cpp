@@ -74,115 +74,111 @@ static int run(int argc, char** argv) {
     return 2;
   }
 
-  try {
-    if (!builtin_robot) {
+  if (!builtin_robot) {
 #ifdef ENDO_TWIN_HAVE_DESCRIPTION
-      const std::string path = robot_path.empty() ? endo::host::defaultRobotPath() : robot_path;
-      opt.robot = endo::host::loadRobotDescription(path).core;
-      opt.have_robot = true;
-      std::fprintf(stderr, "endo-twin: robot %s\n", path.c_str());
+    const std::string path = robot_path.empty() ? endo::host::defaultRobotPath() : robot_path;
+    opt.robot = endo::host::loadRobotDescription(path).core;
+    opt.have_robot = true;
+    std::fprintf(stderr, "endo-twin: robot %s\n", path.c_str());
 #else
-      if (!robot_path.empty()) {
-        std::fprintf(stderr, "endo-twin: this build has no robot description loader\n");
-        return 2;
-      }
+    if (!robot_path.empty()) {
+      std::fprintf(stderr, "endo-twin: this build has no robot description loader\n");
+      return 2;
+    }
 #endif
+  }
+  endo::twin::Twin twin(opt);
+  if (!eeprom_path.empty() && access(eeprom_path.c_str(), R_OK) == 0) {
+    twin.setEeprom(readFile(eeprom_path));
+  }
+  std::unique_ptr<endo::twin::PtyBridge> pty;
+  std::unique_ptr<endo::twin::StdioBridge> io;
+  if (stdio) {
+    io = std::make_unique<endo::twin::StdioBridge>();
+  } else {
+    pty = std::make_unique<endo::twin::PtyBridge>(pty_link);
+    std::fprintf(stderr, "endo-twin: UART on %s%s%s\n", pty->path().c_str(),
+                 pty_link.empty() ? "" : " linked as ", pty_link.c_str());
+  }
+  std::FILE* stream = nullptr;
+  endo::twin::StreamOptions so;
+  so.format = stream_format == "csv" ? endo::twin::StreamFormat::kCsv
+                                     : endo::twin::StreamFormat::kJsonLines;
+  so.pulls = pulls;
+  so.tip = tip;
+  if (!stream_path.empty()) {
+    stream = stream_path == "-" ? stdout : std::fopen(stream_path.c_str(), "w");
+    if (!stream) {
+      std::fprintf(stderr, "endo-twin: cannot write %s\n", stream_path.c_str());
+      return 2;
     }
-    endo::twin::Twin twin(opt);
-    if (!eeprom_path.empty() && access(eeprom_path.c_str(), R_OK) == 0) {
-      twin.setEeprom(readFile(eeprom_path));
-    }
-    std::unique_ptr<endo::twin::PtyBridge> pty;
-    std::unique_ptr<endo::twin::StdioBridge> io;
-    if (stdio) {
-      io = std::make_unique<endo::twin::StdioBridge>();
-    } else {
-      pty = std::make_unique<endo::twin::PtyBridge>(pty_link);
-      std::fprintf(stderr, "endo-twin: UART on %s%s%s\n", pty->path().c_str(),
-                   pty_link.empty() ? "" : " linked as ", pty_link.c_str());
-    }
-    std::FILE* stream = nullptr;
-    endo::twin::StreamOptions so;
-    so.format = stream_format == "csv" ? endo::twin::StreamFormat::kCsv
-                                       : endo::twin::StreamFormat::kJsonLines;
-    so.pulls = pulls;
-    so.tip = tip;
-    if (!stream_path.empty()) {
-      stream = stream_path == "-" ? stdout : std::fopen(stream_path.c_str(), "w");
-      if (!stream) {
-        std::fprintf(stderr, "endo-twin: cannot write %s\n", stream_path.c_str());
-        return 2;
-      }
-      std::fputs(endo::twin::streamHeader(twin, so).c_str(), stream);
-    }
-    signal(SIGINT, onSignal);
-    signal(SIGTERM, onSignal);
-    signal(SIGPIPE, SIG_IGN);
+    std::fputs(endo::twin::streamHeader(twin, so).c_str(), stream);
+  }
+  signal(SIGINT, onSignal);
+  signal(SIGTERM, onSignal);
+  signal(SIGPIPE, SIG_IGN);
 
-    const uint64_t chunk = opt.frequency_hz / 1000;  // 1 ms of simulated time per step
-    const auto wall0 = std::chrono::steady_clock::now();
-    double next_sample_s = 0;
-    double eof_at_s = -1;
-    unsigned seen_connections = 0;
-    while (!g_stop) {
-      twin.runCycles(chunk);
-      const double t = twin.time_s();
-      if (pty) {
-        pty->pump(twin);
-        if (pty->connections() != seen_connections) {
-          seen_connections = pty->connections();
-          if (opt.log_simavr) {
-            std::fprintf(stderr, "endo-twin: client connected at %.3f s (simulated)\n", t);
-          }
-          if (reset_on_connect) {
-            twin.resetMcu();
-          }
+  const uint64_t chunk = opt.frequency_hz / 1000;  // 1 ms of simulated time per step
+  const auto wall0 = std::chrono::steady_clock::now();
+  double next_sample_s = 0;
+  double eof_at_s = -1;
+  unsigned seen_connections = 0;
+  while (!g_stop) {
+    twin.runCycles(chunk);
+    const double t = twin.time_s();
+    if (pty) {
+      pty->pump(twin);
+      if (pty->connections() != seen_connections) {
+        seen_connections = pty->connections();
+        if (opt.log_simavr) {
+          std::fprintf(stderr, "endo-twin: client connected at %.3f s (simulated)\n", t);
         }
-      } else if (!io->pump(twin) && eof_at_s < 0) {
-        eof_at_s = t;
+        if (reset_on_connect) {
+          twin.resetMcu();
+        }
       }
-      if (stream && t >= next_sample_s) {
-        std::fputs(endo::twin::streamRow(twin, so).c_str(), stream);
-        next_sample_s += interval_ms / 1000.0;
-      }
-      if ((duration_s > 0 && t >= duration_s) || (eof_at_s >= 0 && t >= eof_at_s + linger_s)) {
-        break;
-      }
-      if (speed > 0) {
-        std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(t / speed));
-      }
+    } else if (!io->pump(twin) && eof_at_s < 0) {
+      eof_at_s = t;
     }
-    if (io) {
-      io->pump(twin);
+    if (stream && t >= next_sample_s) {
+      std::fputs(endo::twin::streamRow(twin, so).c_str(), stream);
+      next_sample_s += interval_ms / 1000.0;
     }
-    if (stream) {
-      std::fflush(stream);
-      if (stream != stdout) {
-        std::fclose(stream);
-      }
+    if ((duration_s > 0 && t >= duration_s) || (eof_at_s >= 0 && t >= eof_at_s + linger_s)) {
+      break;
     }
-    if (!eeprom_path.empty()) {
-      const std::vector<uint8_t> ee = twin.eeprom();
-      std::ofstream(eeprom_path, std::ios::binary)
-          .write(reinterpret_cast<const char*>(ee.data()), static_cast<std::streamsize>(ee.size()));
+    if (speed > 0) {
+      std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(t / speed));
     }
-    if (stats) {
-      const double wall_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-      std::fprintf(stderr,
-                   "endo-twin: %.3f s simulated in %.3f s wall: %.1f simulated MHz, %.2fx real "
-                   "time; %llu I2C bytes, %llu STOPs\n",
-                   twin.time_s(), wall_s, twin.cycles() / wall_s / 1e6, twin.time_s() / wall_s,
-                   static_cast<unsigned long long>(twin.busStats().bytes),
-                   static_cast<unsigned long long>(twin.busStats().stops));
+  }
+  if (io) {
+    io->pump(twin);
+  }
+  if (stream) {
+    std::fflush(stream);
+    if (stream != stdout) {
+      std::fclose(stream);
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "endo-twin: %s\n", e.what());
-    return 1;
+  }
+  if (!eeprom_path.empty()) {
+    const std::vector<uint8_t> ee = twin.eeprom();
+    std::ofstream(eeprom_path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(ee.data()), static_cast<std::streamsize>(ee.size()));
+  }
+  if (stats) {
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::fprintf(stderr,
+                 "endo-twin: %.3f s simulated in %.3f s wall: %.1f simulated MHz, %.2fx real "
+                 "time; %llu I2C bytes, %llu STOPs\n",
+                 twin.time_s(), wall_s, twin.cycles() / wall_s / 1e6, twin.time_s() / wall_s,
+                 static_cast<unsigned long long>(twin.busStats().bytes),
+                 static_cast<unsigned long long>(twin.busStats().stops));
   }
   return 0;
 }
 
+// Errors thrown anywhere in run() end here: one message, exit code 1.
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
