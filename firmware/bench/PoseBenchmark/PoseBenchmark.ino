@@ -4,9 +4,9 @@
 //
 // Measured per pose, averaged over the poses below: the protocol handling "pose ..." (parse,
 // validate, map, clamp, plan) plus the first update() with a bus that discards the writes,
-// i.e. the CPU cost of a pose; then the core's calls alone; and the deepest the stack went
-// (free RAM painted with a pattern at start-up, searched for the lowest overwritten byte),
-// after booting with a valid calibration in EEPROM. I2C time is not included: a full pose is
+// i.e. the CPU cost of a pose; the controller's share of it; then the core's calls alone (both
+// mappings); and the deepest the stack went (free RAM painted with a pattern at start-up,
+// searched for the lowest overwritten byte), after booting with a valid calibration in EEPROM. I2C time is not included: a full pose is
 // 2 bursts, 56 bytes, about 1.3 ms at 400 kHz (the digital twin measures it on its bus).
 // Output: one line per figure, then the sketch sleeps with interrupts off (simavr exits).
 #include <EndoContinuum.h>
@@ -80,6 +80,16 @@ void report(const __FlashStringHelper* what, uint32_t cycles) {
   Serial.println(F(" us at 16 MHz"));
 }
 
+// The pose of a parsed "pose T1 T2 T1 T2 T1 T2" line (degrees -> radians).
+endo::Pose poseOf(const endo::Command& cmd) {
+  endo::Pose pose = endo::straightPose();
+  for (uint8_t s = 0; s < 3; ++s) {
+    pose.theta1_rad[s] = cmd.fields[2 * s].number * 0.0174532925f;
+    pose.theta2_rad[s] = cmd.fields[2 * s + 1].number * 0.0174532925f;
+  }
+  return pose;
+}
+
 // Cycles of the pieces of a pose, straight through the core (no protocol, no planner).
 void breakdown(endo::Mapping mapping) {
   endo::RobotConfig robot;
@@ -91,11 +101,7 @@ void breakdown(endo::Mapping mapping) {
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
     parse += stopTimer();
-    endo::Pose pose = endo::straightPose();
-    for (uint8_t s = 0; s < 3; ++s) {
-      pose.theta1_rad[s] = cmd.fields[2 * s].number * 0.0174532925f;
-      pose.theta2_rad[s] = cmd.fields[2 * s + 1].number * 0.0174532925f;
-    }
+    const endo::Pose pose = poseOf(cmd);
     endo::TendonPulls pulls;
     startTimer();
     endo::tendonPulls(mapping, robot, pose, pulls);
@@ -145,11 +151,7 @@ __attribute__((noinline)) void controllerBreakdown(endo::Controller& controller,
   for (uint8_t i = 0; i < kPoseCount; ++i) {
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
-    endo::Pose pose = endo::straightPose();
-    for (uint8_t s = 0; s < 3; ++s) {
-      pose.theta1_rad[s] = cmd.fields[2 * s].number * 0.0174532925f;
-      pose.theta2_rad[s] = cmd.fields[2 * s + 1].number * 0.0174532925f;
-    }
+    const endo::Pose pose = poseOf(cmd);
     load += timeLoadRobot(controller);
     startTimer();
     controller.setPose(pose, now);
@@ -216,6 +218,8 @@ void setup() {
     controllerBreakdown(controller, now);
     Serial.println(F("paper mapping, core calls alone:"));
     breakdown(endo::Mapping::kPaper);
+    Serial.println(F("cc mapping, core calls alone:"));
+    breakdown(endo::Mapping::kConstantCurvature);
   }
   endBenchmark();
 }
