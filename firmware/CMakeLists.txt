@@ -55,6 +55,19 @@ if(ENDO_AVR_CHECKS)
         ${bench_out}/PoseBenchmark.elf 320000)
       set_tests_properties(avr_pose_within_frame PROPERTIES LABELS "avr;budget"
         FIXTURES_REQUIRED avr_PoseBenchmark TIMEOUT 180)
+      # The pose path's integer primitives in their AVR-only form (inline MUL assembly)
+      # against the 64-bit formulas, run on the simulated chip.
+      set(check_out ${CMAKE_CURRENT_BINARY_DIR}/avr/FixedPointCheck)
+      add_test(NAME avr_build_FixedPointCheck COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
+        ${check_out} ${CMAKE_CURRENT_SOURCE_DIR}/checks/FixedPointCheck/FixedPointCheck.ino)
+      set_tests_properties(avr_build_FixedPointCheck PROPERTIES LABELS avr
+        FIXTURES_SETUP avr_FixedPointCheck)
+      add_test(NAME avr_fixed_point_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-bench.sh
+        ${check_out}/FixedPointCheck.elf 0)
+      set_tests_properties(avr_fixed_point_check PROPERTIES LABELS avr
+        FIXTURES_REQUIRED avr_FixedPointCheck TIMEOUT 120
+        PASS_REGULAR_EXPRESSION "mulShift16 mismatches: 0 of [1-9][0-9]*.*mulHigh16 mismatches: 0 of [1-9]"
+        FAIL_REGULAR_EXPRESSION "mismatches: [1-9]")
     endif()
     # Unit costs of soft float on the ATmega328P (docs/firmware.md, "Budgets"): kept building.
     add_test(NAME avr_build_FloatCost COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh

@@ -24,9 +24,14 @@ TEST(Parser, PoseWithSixNumbers) {
   ASSERT_EQ(parse("pose 0 30 90 20.5 -180 10", cmd), ParseError::kNone);
   EXPECT_EQ(cmd.id, CommandId::kPose);
   ASSERT_EQ(cmd.field_count, 6);
-  EXPECT_FLOAT_EQ(cmd.fields[1].number, 30.0f);
-  EXPECT_FLOAT_EQ(cmd.fields[3].number, 20.5f);
-  EXPECT_FLOAT_EQ(cmd.fields[4].number, -180.0f);
+  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[1].number), 30.0f);
+  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[3].number), 20.5f);
+  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[4].number), -180.0f);
+  // Kept as typed: mantissa and decimals, no rounding.
+  EXPECT_EQ(cmd.fields[3].number.mantissa, 205);
+  EXPECT_EQ(cmd.fields[3].number.decimals, 1);
+  EXPECT_EQ(cmd.fields[4].number.mantissa, -180);
+  EXPECT_EQ(cmd.fields[4].number.decimals, 0);
   EXPECT_FALSE(cmd.has_sequence);
   EXPECT_FALSE(cmd.has_checksum);
 }
@@ -41,15 +46,22 @@ TEST(Parser, KeywordsAreCaseInsensitiveAndSeparatorsFlexible) {
 }
 
 TEST(Parser, NumbersAreStrictDecimals) {
-  float v = 0;
+  Decimal v = {0, 0};
   EXPECT_TRUE(parseNumber("12.5", 4, v));
-  EXPECT_EQ(v, 12.5f);
+  EXPECT_EQ(decimalValue(v), 12.5f);
   EXPECT_TRUE(parseNumber("-.25", 4, v));
-  EXPECT_EQ(v, -0.25f);
+  EXPECT_EQ(v.mantissa, -25);
+  EXPECT_EQ(v.decimals, 2);
+  EXPECT_EQ(decimalValue(v), -0.25f);
   EXPECT_TRUE(parseNumber("+7.", 3, v));
-  EXPECT_EQ(v, 7.0f);
+  EXPECT_EQ(decimalValue(v), 7.0f);
   EXPECT_TRUE(parseNumber("0.1", 3, v));
-  EXPECT_EQ(v, 0.1f);  // one rounding, same as the compiler's literal
+  EXPECT_EQ(decimalValue(v), 0.1f);  // one rounding, same as the compiler's literal
+  EXPECT_TRUE(parseNumber("-999999999", 10, v));
+  EXPECT_EQ(v.mantissa, -999999999);
+  EXPECT_TRUE(parseNumber("0.000000001", 11, v));
+  EXPECT_EQ(v.mantissa, 1);
+  EXPECT_EQ(v.decimals, 9);
   for (const char* bad :
        {"", "-", ".", "1e3", "1.2.3", "nan", "inf", "0x10", "1234567890", "--1", "1-"}) {
     EXPECT_FALSE(parseNumber(bad, static_cast<uint8_t>(strlen(bad)), v)) << bad;

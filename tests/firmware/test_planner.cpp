@@ -1,4 +1,5 @@
-// Motion planner: synchronized smoothstep moves, speed limit, minimum duration, freeze.
+// Motion planner: synchronized smoothstep moves in pulses (1/16 us), speed limit, minimum
+// duration, freeze.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,85 +23,121 @@ TEST(Smoothstep, EndpointsMidpointAndMonotonic) {
   }
 }
 
-TEST(MotionPlanner, DurationFollowsTheFastestServoAndTheSpeedLimit) {
+TEST(MoveDuration, FollowsTheSpeedLimitAndTheMinimum) {
+  // Peak smoothstep speed is 1.5 x mean: 1.5 * 90 / 60 deg/s = 2.25 s, +1 ms.
+  EXPECT_EQ(moveDuration_ms(90.0f, 60.0f, 0), 2251u);
+  EXPECT_EQ(moveDuration_ms(10.0f, 100.0f, 5000), 5000u);  // slower, never faster
+  EXPECT_EQ(moveDuration_ms(100.0f, 10.0f, 100), 15001u);
+  EXPECT_EQ(moveDuration_ms(0.0f, 60.0f, 0), 0u);  // nothing moves: arrive at once
+  EXPECT_EQ(moveDuration_ms(0.0f, 60.0f, 300), 300u);
+}
+
+TEST(MotionPlanner, TheLimitHoldsOverTheWholeMove) {
+  // 1440 units of 1/16 us at 16 units per degree: 90 degrees.
   MotionPlanner p;
-  p.place(0, 10.0f, 100);
-  p.place(1, 50.0f, 200);
+  p.place(0, 10000);
+  p.place(1, 20000);
   p.freeze(1000);
-  p.setTarget(0, 100.0f, 300);  // 90 deg: the largest travel
-  p.setTarget(1, 20.0f, 150);   // 30 deg
-  // Peak smoothstep speed is 1.5 x mean: 1.5 * 90 / 60 deg/s = 2.25 s.
-  const uint32_t d = p.start(2, 1000, 60.0f, 0);
-  EXPECT_EQ(d, 2251u);
+  p.setTarget(0, 11440);
+  p.setTarget(1, 19520);
+  EXPECT_EQ(p.travel(0), 1440);
+  EXPECT_EQ(p.travel(1), 480);
+  const uint32_t d = moveDuration_ms(90.0f, 60.0f, 0);
+  p.start(1000, d);
   // Measured peak speed, sampled every ms, stays within the limit.
   float peak = 0.0f;
   for (uint32_t t = 1000; t < 1000 + d; ++t) {
-    const float v =
-        std::fabs(p.angle_deg(0, p.progress(t + 1)) - p.angle_deg(0, p.progress(t))) * 1000.0f;
-    peak = std::max(peak, v);
+    const float step = std::fabs(static_cast<float>(p.pulse(0, p.progress(t + 1))) -
+                                 static_cast<float>(p.pulse(0, p.progress(t))));
+    peak = std::max(peak, step / 16.0f * 1000.0f);  // deg/s
   }
-  EXPECT_LE(peak, 60.0f);
-  EXPECT_GT(peak, 59.0f);
+  // One unit of rounding per sample is 62.5 deg/s at 1 ms steps: compare over 10 ms windows.
+  float peak10 = 0.0f;
+  for (uint32_t t = 1000; t + 10 < 1000 + d; ++t) {
+    const float step = std::fabs(static_cast<float>(p.pulse(0, p.progress(t + 10))) -
+                                 static_cast<float>(p.pulse(0, p.progress(t))));
+    peak10 = std::max(peak10, step / 16.0f * 100.0f);
+  }
+  EXPECT_LE(peak10, 60.5f);
+  EXPECT_GT(peak10, 59.0f);
+  EXPECT_LE(peak, 62.5f + 60.0f);
 }
 
 TEST(MotionPlanner, AllServosArriveTogether) {
   MotionPlanner p;
-  for (uint8_t i = 0; i < 4; ++i) p.place(i, 0.0f, 120);
+  for (uint8_t i = 0; i < 4; ++i) p.place(i, 16000);
   p.freeze(0);
-  p.setTarget(0, 90.0f, 300);
-  p.setTarget(1, 10.0f, 140);
-  p.setTarget(2, 45.0f, 200);
-  const uint32_t d = p.start(4, 0, 100.0f, 0);
-  for (uint32_t t = 0; t < d; t += d / 7) {
-    const float s = p.progress(t);
+  p.setTarget(0, 16000 + 9000);
+  p.setTarget(1, 16000 + 1000);
+  p.setTarget(2, 16000 - 4500);
+  const uint32_t d = 900;
+  p.start(0, d);
+  for (uint32_t t = 1; t < d; t += d / 7) {
+    const uint32_t s = p.progress(t);
     // Same fraction of the way for every moving servo: they share one profile.
-    EXPECT_NEAR(p.angle_deg(0, s) / 90.0f, p.angle_deg(1, s) / 10.0f, 1e-5f);
-    EXPECT_NEAR(p.angle_deg(2, s) / 45.0f, p.angle_deg(1, s) / 10.0f, 1e-5f);
-    EXPECT_EQ(p.angle_deg(3, s), 0.0f);
+    const double f0 = (p.pulse(0, s) - 16000) / 9000.0;
+    const double f1 = (p.pulse(1, s) - 16000) / 1000.0;
+    const double f2 = (16000 - p.pulse(2, s)) / 4500.0;
+    EXPECT_NEAR(f0, f1, 1e-3);
+    EXPECT_NEAR(f2, f1, 1e-3);
+    EXPECT_EQ(p.pulse(3, s), 16000);
     EXPECT_TRUE(p.moving(t));
   }
   EXPECT_FALSE(p.moving(d));
-  EXPECT_EQ(p.angle_deg(0, p.progress(d)), 90.0f);
-  EXPECT_EQ(p.ticks(1, p.progress(d)), 140);
+  EXPECT_EQ(p.pulse(0, p.progress(d)), 25000);
+  EXPECT_EQ(p.pulse(2, p.progress(d)), 11500);
   EXPECT_EQ(p.remaining_ms(d), 0u);
-}
-
-TEST(MotionPlanner, MinimumDurationSlowsButNeverSpeedsUp) {
-  MotionPlanner p;
-  p.place(0, 0.0f, 0);
-  p.freeze(0);
-  p.setTarget(0, 10.0f, 50);
-  EXPECT_EQ(p.start(1, 0, 100.0f, 5000), 5000u);
-  p.freeze(0);
-  p.setTarget(0, 100.0f, 50);
-  EXPECT_EQ(p.start(1, 0, 10.0f, 100), 15001u);
+  EXPECT_EQ(p.progress(0), 0u);  // the first write of a move is its start
+  EXPECT_EQ(p.progress(d), kProgressDone);
 }
 
 TEST(MotionPlanner, FreezeStopsWhereTheServosAre) {
   MotionPlanner p;
-  p.place(0, 0.0f, 100);
+  p.place(0, 10000);
   p.freeze(0);
-  p.setTarget(0, 100.0f, 500);
-  const uint32_t d = p.start(1, 0, 50.0f, 0);
-  const uint32_t half = d / 2;
-  const float at = p.angle_deg(0, p.progress(half));
-  EXPECT_NEAR(at, 50.0f, 0.1f);
-  p.freeze(half);
-  EXPECT_FALSE(p.moving(half));
-  EXPECT_FLOAT_EQ(p.angle_deg(0, p.progress(half + 10000)), at);
-  EXPECT_EQ(p.ticks(0, 1.0f), 300);
+  p.setTarget(0, 30000);
+  p.start(0, 2000);
+  const uint16_t at = p.pulse(0, p.progress(1000));
+  EXPECT_NEAR(at, 20000, 1);  // smoothstep is half way at half the time
+  p.freeze(1000);
+  EXPECT_FALSE(p.moving(1000));
+  EXPECT_EQ(p.pulse(0, p.progress(1000 + 10000)), at);
+  EXPECT_EQ(p.target(0), at);
+  EXPECT_EQ(p.travel(0), 0);
+}
+
+TEST(MotionPlanner, InterpolationStaysBetweenTheEnds) {
+  MotionPlanner p;
+  p.place(0, 65535);
+  p.place(1, 0);
+  p.freeze(0);
+  p.setTarget(0, 0);
+  p.setTarget(1, 65535);
+  p.start(0, 1000);
+  uint16_t last0 = 65535;
+  uint16_t last1 = 0;
+  for (uint32_t t = 0; t <= 1000; ++t) {
+    const uint32_t s = p.progress(t);
+    EXPECT_LE(p.pulse(0, s), last0);
+    EXPECT_GE(p.pulse(1, s), last1);
+    last0 = p.pulse(0, s);
+    last1 = p.pulse(1, s);
+  }
+  EXPECT_EQ(last0, 0);
+  EXPECT_EQ(last1, 65535);
 }
 
 TEST(MotionPlanner, SurvivesMillisWrapAround) {
   MotionPlanner p;
-  p.place(0, 0.0f, 0);
+  p.place(0, 0);
   const uint32_t t0 = 0xFFFFFF00u;
   p.freeze(t0);
-  p.setTarget(0, 30.0f, 100);
-  const uint32_t d = p.start(1, t0, 60.0f, 0);
+  p.setTarget(0, 480);
+  const uint32_t d = 751;
+  p.start(t0, d);
   EXPECT_TRUE(p.moving(t0 + d / 2));  // wraps past zero
   EXPECT_FALSE(p.moving(t0 + d));
-  EXPECT_GT(p.angle_deg(0, p.progress(t0 + d / 2)), 0.0f);
+  EXPECT_GT(p.pulse(0, p.progress(t0 + d / 2)), 0);
 }
 
 }  // namespace

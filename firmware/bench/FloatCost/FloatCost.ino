@@ -16,6 +16,9 @@ volatile float b = 1.3f;
 volatile float r;
 volatile int32_t i32 = 123456;
 volatile int32_t r32;
+volatile int64_t i64 = 123456789LL;
+volatile int64_t r64;
+volatile int16_t i16 = 12345;
 
 uint16_t empty_cycles = 0;
 
@@ -65,6 +68,9 @@ void setup() {
   TIME("sqrtf", r = sqrtf(a));
   TIME("int32 multiply", r32 = i32 * 12345L);
   TIME("int32 divide", r32 = i32 / 10L);
+  TIME("int16 x int16 -> int32", r32 = static_cast<int32_t>(i16) * i16);
+  TIME("int64 multiply", r64 = i64 * 98765LL);
+  TIME("int32 x int32 -> int64", r64 = static_cast<int64_t>(i32) * i32);
   sei();
   endBenchmark();
 }

@@ -84,37 +84,52 @@ void report(const __FlashStringHelper* what, uint32_t cycles) {
 endo::Pose poseOf(const endo::Command& cmd) {
   endo::Pose pose = endo::straightPose();
   for (uint8_t s = 0; s < 3; ++s) {
-    pose.theta1_rad[s] = cmd.fields[2 * s].number * 0.0174532925f;
-    pose.theta2_rad[s] = cmd.fields[2 * s + 1].number * 0.0174532925f;
+    pose.theta1_rad[s] = endo::decimalValue(cmd.fields[2 * s].number) * 0.0174532925f;
+    pose.theta2_rad[s] = endo::decimalValue(cmd.fields[2 * s + 1].number) * 0.0174532925f;
   }
   return pose;
 }
 
-// Cycles of the pieces of a pose, straight through the core (no protocol, no planner).
+// Cycles of the pieces of a pose, straight through the integer core (no protocol, no
+// planner): parse, the pose to binary angles, the mapping, and pull -> pulse -> ticks for the
+// twelve tendon servos, as the controller runs them.
 void breakdown(endo::Mapping mapping) {
   endo::RobotConfig robot;
   memcpy_P(&robot, endo::defaultRobot_P(), sizeof robot);
+  endo::RobotGeometry geometry;
+  endo::robotGeometry(robot, geometry);
+  endo::ServoLine lines[12];
+  for (uint8_t s = 0; s < 12; ++s) lines[s] = endo::servoLine(robot.segments[s / 4].tendons[s % 4].servo);
+  const int32_t ticks_per_q4 = endo::ticksPerPulseQ4_q32(robot.pca9685.oscillator_hz, 121);
   endo::Command cmd;
-  uint32_t parse = 0, map = 0, targets = 0;
+  uint32_t parse = 0, convert = 0, map = 0, servos = 0;
   for (uint8_t i = 0; i < kPoseCount; ++i) {
     startTimer();
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
     parse += stopTimer();
     const endo::Pose pose = poseOf(cmd);
-    endo::TendonPulls pulls;
     startTimer();
-    endo::tendonPulls(mapping, robot, pose, pulls);
+    const endo::FixedPose fixed = endo::fixedPose(pose);
+    convert += stopTimer();
+    endo::TendonPullsUm pulls;
+    startTimer();
+    endo::tendonPulls(mapping, geometry, fixed, pulls);
     map += stopTimer();
-    endo::ServoTargets out;
+    uint16_t ticks = 0;
     startTimer();
-    endo::pullsToServoTargets(robot, pulls, out);
-    targets += stopTimer();
-    keep = static_cast<uint16_t>(keep + out.servo[2][3].ticks + static_cast<uint16_t>(pulls.pull_mm[1][2]));
+    for (uint8_t s = 0; s < 12; ++s) {
+      uint8_t limit;
+      const uint16_t pulse = endo::pullToPulseQ4(lines[s], pulls.pull_um[s / 4][s % 4], limit);
+      ticks = static_cast<uint16_t>(ticks + endo::pulseQ4ToTicks(pulse, ticks_per_q4));
+    }
+    servos += stopTimer();
+    keep = static_cast<uint16_t>(keep + ticks);
   }
   report(F("  parse"), parse / kPoseCount);
+  report(F("  fixedPose"), convert / kPoseCount);
   report(F("  tendonPulls"), map / kPoseCount);
-  report(F("  pullsToServoTargets"), targets / kPoseCount);
+  report(F("  12 x pullToPulseQ4 + pulseQ4ToTicks"), servos / kPoseCount);
 }
 
 uint32_t measure(endo::Protocol& protocol, endo::Controller& controller, uint32_t& now) {
@@ -132,27 +147,15 @@ uint32_t measure(endo::Protocol& protocol, endo::Controller& controller, uint32_
   return total / kPoseCount;
 }
 
-// Out of line: its robot copy must not share a stack frame with setPose's own.
-__attribute__((noinline)) uint32_t timeLoadRobot(const endo::Controller& controller) {
-  endo::RobotConfig robot;
-  startTimer();
-  controller.loadRobot(robot);
-  const uint32_t cycles = stopTimer();
-  keep = static_cast<uint16_t>(keep + robot.segment_count);
-  return cycles;
-}
-
 // Cycles of the controller's share of a pose (the protocol's share is the rest of "pose
-// compute"): the calibrated robot copy, setPose (validate, map, clamp, plan) and the first
-// update() (interpolate, write).
+// compute"): setPose (validate, map, clamp, plan) and the first update() (interpolate, write).
 __attribute__((noinline)) void controllerBreakdown(endo::Controller& controller, uint32_t& now) {
   endo::Command cmd;
-  uint32_t load = 0, set = 0, write = 0;
+  uint32_t set = 0, write = 0;
   for (uint8_t i = 0; i < kPoseCount; ++i) {
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
     const endo::Pose pose = poseOf(cmd);
-    load += timeLoadRobot(controller);
     startTimer();
     controller.setPose(pose, now);
     set += stopTimer();
@@ -162,7 +165,6 @@ __attribute__((noinline)) void controllerBreakdown(endo::Controller& controller,
     now += controller.moveDuration() + 1;
     controller.update(now);
   }
-  report(F("  loadRobot (inside setPose)"), load / kPoseCount);
   report(F("  setPose"), set / kPoseCount);
   report(F("  first update"), write / kPoseCount);
 }

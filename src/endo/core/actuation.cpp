@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "fixed_point.h"
+
 namespace endo {
 
 namespace {
@@ -55,14 +57,27 @@ float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale) {
          static_cast<float>(oscillator_hz);
 }
 
+int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale) {
+  // One tick is (prescale + 1) oscillator periods; 2^32 / 16e6 = 268.435456. At most
+  // 27e6 * 268.4 / 4 = 1.8e9 (prescale 3, the chip's least): it fits in 31 bits.
+  const float q32 = static_cast<float>(oscillator_hz) * 268.435456f / (static_cast<float>(prescale) + 1.0f);
+  return static_cast<int32_t>(q32 + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+}
+
+uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32) {
+  const uint16_t ticks = mulHigh16(pulse_q4, static_cast<uint32_t>(ticks_per_pulse_q4_q32));
+  return ticks >= 4095 ? 4095 : ticks;
+}
+
+uint16_t pulseQ4(float pulse_us) {
+  const float q4 = pulse_us * static_cast<float>(kPulseQ4PerUs);
+  if (!(q4 > 0.0f)) return 0;  // NaN too
+  if (q4 >= 65535.0f) return 65535;
+  return static_cast<uint16_t>(q4 + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+}
+
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) {
-  // ticks = pulse * osc / (1e6 (prescale + 1)): one tick is (prescale + 1) oscillator periods.
-  const float ticks =
-      pulse_us * static_cast<float>(oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
-  if (ticks <= 0.0f) return 0;
-  if (ticks >= 4095.0f) return 4095;
-  // ticks is positive here, so adding 0.5 and truncating rounds to nearest.
-  return static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
 }
 
 float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale) {
@@ -83,49 +98,62 @@ float ticksToServoAngle_deg(const ServoConfig& servo, const Pca9685Config& pca, 
   return pulseToServoAngle_deg(servo, ticksToPulse_us(ticks, pca.oscillator_hz, prescale));
 }
 
-namespace {
-// 1 / x, recomputed only when x changes: servos of a segment share their pulley and servos
-// share their range, and a float division costs about 500 cycles on the AVR.
-class Reciprocal {
- public:
-  float of(float x) {
-    if (x != x_) {
-      x_ = x;
-      inverse_ = 1.0f / x;
-    }
-    return inverse_;
-  }
+ServoLine servoLine(const ServoConfig& servo) {
+  ServoLine line;
+  const float span_us = static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
+  const float us_per_deg = span_us / servo.range_deg;
+  // pulse = min_pulse + (zero + direction * pull / radius * 180 / pi) * us_per_deg
+  const float q4_per_um = static_cast<float>(servo.direction) * us_per_deg * kDegPerRad /
+                          (servo.pulley_radius_mm * 1000.0f) * static_cast<float>(kPulseQ4PerUs);
+  const float slope = q4_per_um * 65536.0f;
+  line.pulse_q4_per_um_q16 = static_cast<int32_t>(slope >= 0.0f ? slope + 0.5f : slope - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  line.zero_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.zero_deg));
+  line.min_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.min_angle_deg));
+  line.max_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.max_angle_deg));
+  // Rounded up, so a speed limit computed with it holds.
+  float per_q4 = servo.range_deg / (span_us < 0.0f ? -span_us : span_us) /
+                 static_cast<float>(kPulseQ4PerUs) * 1048576.0f;
+  if (!(per_q4 < 65535.0f)) per_q4 = 65535.0f;
+  line.deg_per_pulse_q4_q20 = static_cast<uint16_t>(per_q4 + 1.0f);
+  line.channel = servo.channel;
+  return line;
+}
 
- private:
-  float x_ = 0.0f;
-  float inverse_ = 0.0f;
-};
-}  // namespace
+uint16_t pullToPulseQ4(const ServoLine& line, int32_t pull_um, uint8_t& limit) {
+  const int32_t pulse = static_cast<int32_t>(line.zero_pulse_q4) + mulShift16(pull_um, line.pulse_q4_per_um_q16);
+  // The pulse rises with the angle unless the servo's pulse range is reversed.
+  const bool rising = line.max_pulse_q4 >= line.min_pulse_q4;
+  const int32_t low = rising ? line.min_pulse_q4 : line.max_pulse_q4;
+  const int32_t high = rising ? line.max_pulse_q4 : line.min_pulse_q4;
+  limit = kWithinLimits;
+  if (pulse < low) {
+    if (pulse < low - 1) limit = rising ? kClampedLow : kClampedHigh;
+    return static_cast<uint16_t>(low);
+  }
+  if (pulse > high) {
+    if (pulse > high + 1) limit = rising ? kClampedHigh : kClampedLow;
+    return static_cast<uint16_t>(high);
+  }
+  return static_cast<uint16_t>(pulse);
+}
 
 uint8_t pullsToServoTargets(const RobotConfig& robot, const TendonPulls& pulls, ServoTargets& out) {
   const uint8_t prescale = pca9685Prescale(robot.pca9685.oscillator_hz, robot.pca9685.frame_hz);
-  // ticks = pulse * osc / (1e6 (prescale + 1)), as in pulseToTicks.
-  const float ticks_per_us =
-      static_cast<float>(robot.pca9685.oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
-  Reciprocal per_radius;
-  Reciprocal per_range;
+  const int32_t ticks_per_q4 = ticksPerPulseQ4_q32(robot.pca9685.oscillator_hz, prescale);
   uint8_t clamped = 0;
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
     const SegmentConfig& segment = robot.segments[i];
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
       const ServoConfig& servo = segment.tendons[k].servo;
       ServoTarget& target = out.servo[i][k];
-      // pullToServoAngle_deg and servoAngleToPulse_us, with cached reciprocals.
-      target.angle_deg = servo.zero_deg + static_cast<float>(servo.direction) * pulls.pull_mm[i][k] *
-                                              per_radius.of(servo.pulley_radius_mm) * kDegPerRad;
-      target.limit = clampServoAngle(servo, target.angle_deg);
+      // Back to the integer micrometres the mapping computed (exact for |pull| < 16 m).
+      const float um = pulls.pull_mm[i][k] * 1000.0f;
+      const int32_t pull_um = static_cast<int32_t>(um >= 0.0f ? um + 0.5f : um - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      target.pulse_q4 = pullToPulseQ4(servoLine(servo), pull_um, target.limit);
       if (target.limit != kWithinLimits) ++clamped;
-      const float span_us = static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
-      const float pulse_us =
-          static_cast<float>(servo.min_pulse_us) + target.angle_deg * per_range.of(servo.range_deg) * span_us;
-      const float ticks = pulse_us * ticks_per_us;
-      // ticks is positive here, so adding 0.5 and truncating rounds to nearest.
-      target.ticks = ticks <= 0.0f ? 0 : ticks >= 4095.0f ? 4095 : static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      target.ticks = pulseQ4ToTicks(target.pulse_q4, ticks_per_q4);
+      target.angle_deg = pulseToServoAngle_deg(
+          servo, static_cast<float>(target.pulse_q4) / static_cast<float>(kPulseQ4PerUs));
     }
   }
   out.clamped_count = clamped;

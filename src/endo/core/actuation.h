@@ -4,6 +4,12 @@
  *
  * Every step is a pure function. Limits are clamped and the clamp is reported through a
  * LimitFlag: a command is never silently taken past a servo's configured range.
+ *
+ * The pose path runs in integers (fixed_point.h): a ServoLine, computed once per calibration,
+ * turns a pull in micrometres into a pulse in 1/16 us with one 64-bit product, and a Q32
+ * factor turns that pulse into ticks. The float functions below are for the edges (raw
+ * servo commands, read-back, the host's design tools); where they give ticks they go through
+ * the same integer steps, so the board and the host agree tick for tick.
  */
 #ifndef ENDO_CORE_ACTUATION_H
 #define ENDO_CORE_ACTUATION_H
@@ -31,6 +37,9 @@ float servoAngleToPull_mm(const ServoConfig& servo, float angle_deg);
 /// Excess over a limit that counts as float rounding, not as a clamp (deg).
 const float kLimitTolerance_deg = 1e-3f;
 
+/// Pulses in the pose path are in 1/16 us: 65535 is 4.1 ms, more than any servo frame needs.
+const uint8_t kPulseQ4PerUs = 16;
+
 /// Clamps angle_deg into [min_angle_deg, max_angle_deg]; returns what it did.
 LimitFlag clampServoAngle(const ServoConfig& servo, float& angle_deg);
 
@@ -49,16 +58,48 @@ uint8_t pca9685Prescale(uint32_t oscillator_hz, float frame_hz);
 /// Real frame period for a prescale: 4096 (prescale + 1) / osc.
 float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale);
 
-/// On-time ticks for a pulse width, rounded, clamped to 0..4095.
+/// On-time ticks for a pulse width, rounded, clamped to 0..4095 (through pulseQ4ToTicks).
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale);
+
+/// Ticks per 1/16 us of pulse, Q32: osc / (16e6 (prescale + 1)) * 2^32.
+int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale);
+
+/// On-time ticks of a pulse in 1/16 us, rounded, clamped to 0..4095.
+uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32);
+
+/// A pulse width in 1/16 us, rounded, clamped to 0..65535.
+uint16_t pulseQ4(float pulse_us);
+
+/**
+ * One servo's line from tendon pull to pulse, in integers, for one calibration:
+ * pulse = zero_pulse + pull * slope, and the pulses of its angle limits.
+ */
+struct ServoLine {
+  int32_t pulse_q4_per_um_q16;  ///< slope, direction included (1/16 us per um, Q16)
+  uint16_t zero_pulse_q4;       ///< pulse at zero_deg (tendon just taut)
+  uint16_t min_pulse_q4;        ///< pulse at min_angle_deg
+  uint16_t max_pulse_q4;        ///< pulse at max_angle_deg
+  uint16_t deg_per_pulse_q4_q20;  ///< servo degrees per 1/16 us, Q20, rounded up (speed limits)
+  uint8_t channel;              ///< PCA9685 output
+};
+
+/// A servo's line (float arithmetic: once per calibration, not per pose).
+ServoLine servoLine(const ServoConfig& servo);
+
+/**
+ * Pulse for a tendon pull, clamped to the servo's angle limits; limit tells what the clamp
+ * did. A pull that lands within 1/16 us of a limit is at the limit, not past it.
+ */
+uint16_t pullToPulseQ4(const ServoLine& line, int32_t pull_um, uint8_t& limit);
 
 /// Pulse width of an on-time in ticks.
 float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale);
 
 /// One servo's command: where it goes and whether a limit changed it.
 struct ServoTarget {
-  float angle_deg;   ///< clamped servo angle
-  uint16_t ticks;    ///< PCA9685 on-time for that angle
+  float angle_deg;   ///< clamped servo angle (of the pulse below)
+  uint16_t pulse_q4; ///< pulse in 1/16 us
+  uint16_t ticks;    ///< PCA9685 on-time for that pulse
   uint8_t limit;     ///< LimitFlag
 };
 
@@ -69,12 +110,13 @@ struct ServoTargets {
 };
 
 /**
- * Turns tendon pulls into clamped servo targets and ticks for every tendon of the robot.
+ * Turns tendon pulls into clamped servo targets and ticks for every tendon of the robot,
+ * with the board's integer steps (pulls rounded to micrometres, servoLine, pullToPulseQ4).
  * @return the number of servos a limit clamped (also in out.clamped_count)
  */
 uint8_t pullsToServoTargets(const RobotConfig& robot, const TendonPulls& pulls, ServoTargets& out);
 
-/// Ticks for a servo at an angle, clamped to its limits first.
+/// Ticks for a servo at an angle, clamped to its limits first (float clamp, integer ticks).
 uint16_t servoAngleToTicks(const ServoConfig& servo, const Pca9685Config& pca, float angle_deg,
                            uint8_t* limit);
 

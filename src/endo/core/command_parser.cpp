@@ -81,12 +81,23 @@ uint8_t lineChecksum(const char* text, uint8_t length) {
   return x;
 }
 
-bool parseNumber(const char* text, uint8_t length, float& value) {
+float decimalValue(const Decimal& number) {
+  // Mantissa and scale are exact in a float (at most 9 digits; 10^k for k <= 9), so the one
+  // rounding is the division's: "12.5" is exactly 12.5f.
+  float result = static_cast<float>(number.mantissa);
+  if (number.decimals) {  // integers, most fields, skip the division
+    float scale = 1.0f;
+    for (uint8_t k = 0; k < number.decimals; ++k) scale *= 10.0f;
+    result /= scale;
+  }
+  return result;
+}
+
+bool parseNumber(const char* text, uint8_t length, Decimal& value) {
   const char* const end = text + length;
   const char sign = length ? *text : '\0';
   if (sign == '+' || sign == '-') ++text;
-  // Integer and fraction digits are accumulated exactly in 32 bits, then combined once, so
-  // "12.5" is exactly 12.5f (float parsing by repeated multiplication drifts).
+  // Integer and fraction digits are accumulated exactly in 32 bits: no rounding at all.
   uint32_t mantissa = 0;
   uint8_t digits = 0;
   uint8_t fraction_digits = 0;
@@ -103,14 +114,8 @@ bool parseNumber(const char* text, uint8_t length, float& value) {
     if (seen_point) ++fraction_digits;
   }
   if (digits == 0) return false;
-  float result = static_cast<float>(mantissa);
-  if (fraction_digits) {  // integers, most of a pose's fields, skip the division
-    float scale = 1.0f;   // 10^k is exact in a float for every k <= 9
-    for (uint8_t k = 0; k < fraction_digits; ++k) scale *= 10.0f;
-    result /= scale;
-  }
-  if (sign == '-') result = -result;
-  value = result;
+  value.mantissa = sign == '-' ? -static_cast<int32_t>(mantissa) : static_cast<int32_t>(mantissa);
+  value.decimals = fraction_digits;
   return true;
 }
 
@@ -180,7 +185,8 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
     if (out.field_count >= (counts & 15)) return ParseError::kTooManyFields;
     Field& field = out.fields[out.field_count];
     field.word = Word::kNone;
-    field.number = 0.0f;
+    field.number.mantissa = 0;
+    field.number.decimals = 0;
     if (!parseNumber(p, n, field.number)) {
       // Words from kOpen: the list's first name is kNone's, the empty one.
       const uint8_t w = static_cast<uint8_t>(

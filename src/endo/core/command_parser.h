@@ -86,10 +86,22 @@ enum class ParseError : uint8_t {
   kBadSequence   ///< '#' not followed by a number 0..65535
 };
 
+/**
+ * A decimal number as typed: mantissa / 10^decimals, exactly (e.g. "-12.50" is -1250 / 10^2).
+ * The pose path turns it into binary angles with integers only (binaryFromDegrees).
+ */
+struct Decimal {
+  int32_t mantissa;  ///< at most 9 digits
+  uint8_t decimals;  ///< digits after the point, 0..9
+};
+
+/// The value of a decimal as a float.
+float decimalValue(const Decimal& number);
+
 /// One field: a number, or a word when word != Word::kNone.
 struct Field {
   Word word;
-  float number;
+  Decimal number;
 };
 
 /// A parsed line.
@@ -122,7 +134,7 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out);
  * Parses a decimal number: optional sign, digits, optional fraction; no exponent, at most 9
  * digits. Returns false (and leaves value alone) for anything else.
  */
-bool parseNumber(const char* text, uint8_t length, float& value);
+bool parseNumber(const char* text, uint8_t length, Decimal& value);
 
 /// XOR of the characters, as the checksum field expects.
 uint8_t lineChecksum(const char* text, uint8_t length);

@@ -8,7 +8,12 @@ namespace endo {
 
 namespace {
 const float kTwoPi = 6.28318530717959f;
-const float kBendTolerance_rad = 1e-5f;  // parsing 90.0 deg may land a hair above pi/2
+// Largest theta2 a pose may ask before the per-segment check in binary angles (a bend past
+// pi is never valid; the check keeps the conversion to integers in range, NaN out).
+const float kMaxTheta2_rad = 3.1416f;
+// A bend may exceed max_bend by one binary-angle unit (9.6e-5 rad): parsing 90.0 deg may land
+// a hair above pi/2.
+const int32_t kBendTolerance = 1;
 
 const char kTxtOk[] ENDO_PROGMEM = "ok";
 const char kTxtRange[] ENDO_PROGMEM = "out of range";
@@ -35,7 +40,10 @@ Controller::Controller(const RobotConfig* robot_P, ServoBus& bus, Mapping mappin
     : robot_P_(robot_P),
       bus_(bus),
       calibration_(),
-      pose_(straightPose()),
+      geometry_(),
+      lines_(),
+      ticks_per_pulse_q4_q32_(0),
+      pose_(),
       mapping_(mapping),
       state_(MotionState::kRelaxed),
       pose_known_(true),
@@ -58,7 +66,7 @@ Controller::Controller(const RobotConfig* robot_P, ServoBus& bus, Mapping mappin
 ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
   RobotConfig robot;
   copyFromProgmem(&robot, robot_P_, sizeof robot);
-  if (checkCounts(robot) != MappingStatus::kOk) return Status::kBadRobot;
+  if (robotGeometry(robot, geometry_) != MappingStatus::kOk) return Status::kBadRobot;
   segment_count_ = robot.segment_count;
   calibrationDefaults(robot, calibration_);
   servo_count_ = calibration_.servo_count;
@@ -73,7 +81,8 @@ ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
   }
   if (max_speed_deg_per_s_ > servo_speed_deg_per_s_) max_speed_deg_per_s_ = servo_speed_deg_per_s_;
   prescale_ = pca9685Prescale(calibration_.oscillator_hz, robot.pca9685.frame_hz);
-  pose_ = straightPose();
+  updateLines();
+  pose_ = FixedPose();
   pose_known_ = true;
   last_feed_ms_ = now_ms;
   // Outputs off first, then the prescaler: the board never drives a pulse we did not choose.
@@ -88,17 +97,23 @@ ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
   return Status::kOk;
 }
 
-uint16_t Controller::angleToTicks(const ServoConfig& servo, float angle_deg) const {
-  return pulseToTicks(servoAngleToPulse_us(servo, angle_deg), calibration_.oscillator_hz,
-                      prescale_);
-}
-
-void Controller::placeAtRest() {
+void Controller::updateLines() {
   for (uint8_t s = 0; s < servo_count_; ++s) {
     ServoConfig servo;
     servoConfig(s, servo);
-    planner_.place(s, servo.zero_deg, angleToTicks(servo, servo.zero_deg));
+    lines_[s] = servoLine(servo);
   }
+  ticks_per_pulse_q4_q32_ = ticksPerPulseQ4_q32(calibration_.oscillator_hz, prescale_);
+}
+
+float Controller::pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const {
+  ServoConfig servo;
+  servoConfig(index, servo);
+  return pulseToServoAngle_deg(servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+}
+
+void Controller::placeAtRest() {
+  for (uint8_t s = 0; s < servo_count_; ++s) planner_.place(s, lines_[s].zero_pulse_q4);
   from_rest_ = true;
 }
 
@@ -142,23 +157,6 @@ void Controller::servoConfig(uint8_t index, ServoConfig& out) const {
   out.speed_deg_per_s = servo_speed_deg_per_s_;
 }
 
-uint8_t Controller::channelOf(uint8_t index) const {
-  // One byte from flash instead of the whole ServoConfig: write() runs every PWM frame.
-  uint8_t s = 0;
-  uint8_t channel = kNoChannel;
-  for (uint8_t i = 0; i < segment_count_; ++i) {
-    uint8_t n;
-    copyFromProgmem(&n, &robot_P_->segments[i].tendon_count, 1);
-    if (index < s + n) {
-      copyFromProgmem(&channel, &robot_P_->segments[i].tendons[index - s].servo.channel, 1);
-      return channel;
-    }
-    s = static_cast<uint8_t>(s + n);
-  }
-  copyFromProgmem(&channel, &robot_P_->gripper.channel, 1);
-  return channel;
-}
-
 void Controller::loadRobot(RobotConfig& out) const {
   copyFromProgmem(&out, robot_P_, sizeof out);
   applyCalibration(calibration_, out);
@@ -176,7 +174,7 @@ void Controller::beginMove(uint32_t now_ms) {
   if (state_ == MotionState::kRelaxed) {
     // Energise at the rest pose first (the planner holds it since relax or begin), so the
     // move below starts from where the servos are assumed to be, not from a jump.
-    write(1.0f);
+    write(kProgressDone);
   }
 }
 
@@ -184,68 +182,92 @@ void Controller::startMove(uint32_t now_ms) {
   float speed = max_speed_deg_per_s_;
   if (from_rest_ && speed > kStartupSpeed_deg_per_s) speed = kStartupSpeed_deg_per_s;
   from_rest_ = false;
-  const uint32_t d = planner_.start(servo_count_, now_ms, speed, duration_ms_);
+  // The fastest servo's travel in degrees sets the duration (integer until the last step).
+  uint32_t largest_q20 = 0;
+  for (uint8_t s = 0; s < servo_count_; ++s) {
+    const uint32_t travel_q20 =
+        static_cast<uint32_t>(planner_.travel(s)) * lines_[s].deg_per_pulse_q4_q20;
+    if (travel_q20 > largest_q20) largest_q20 = travel_q20;
+  }
+  const uint32_t d = moveDuration_ms(static_cast<float>(largest_q20) * (1.0f / 1048576.0f), speed,
+                                     duration_ms_);
+  planner_.start(now_ms, d);
   state_ = d > 0 ? MotionState::kMoving : MotionState::kHolding;
   write_pending_ = true;
   last_write_ms_ = now_ms;
 }
 
-ENDO_NOINLINE Status Controller::planPose(const Pose& pose, uint32_t now_ms) {
-  // The calibrated robot copy lives only in this frame; the bus write that may follow (when
-  // energising) runs after it is gone.
-  RobotConfig robot;
-  loadRobot(robot);
-  for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    if (!within(pose.theta2_rad[i], 0.0f, robot.segments[i].max_bend_rad + kBendTolerance_rad) ||
-        !within(pose.theta1_rad[i], -kTwoPi, kTwoPi)) {
+Status Controller::planPose(const FixedPose& pose, uint32_t now_ms) {
+  for (uint8_t i = 0; i < segment_count_; ++i) {
+    if (pose.theta2[i] < 0 ||
+        pose.theta2[i] > static_cast<int32_t>(geometry_.segments[i].max_bend) + kBendTolerance) {
       return Status::kOutOfRange;
     }
   }
-  TendonPulls pulls;
-  if (tendonPulls(mapping_, robot, pose, pulls) != MappingStatus::kOk) return Status::kBadRobot;
+  TendonPullsUm pulls;
+  if (tendonPulls(mapping_, geometry_, pose, pulls) != MappingStatus::kOk) return Status::kBadRobot;
   planner_.freeze(now_ms);
-  // As pullsToServoTargets() (actuation.h), servo by servo straight into the planner, which
-  // spares a ServoTargets array on the stack.
   uint8_t clamped = 0;
   uint8_t s = 0;
-  for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    for (uint8_t k = 0; k < robot.segments[i].tendon_count; ++k, ++s) {
-      const ServoConfig& servo = robot.segments[i].tendons[k].servo;
-      float angle = pullToServoAngle_deg(servo, pulls.pull_mm[i][k]);
-      if (clampServoAngle(servo, angle) != kWithinLimits) ++clamped;
-      planner_.setTarget(s, angle, angleToTicks(servo, angle));
+  for (uint8_t i = 0; i < segment_count_; ++i) {
+    for (uint8_t k = 0; k < geometry_.segments[i].tendon_count; ++k, ++s) {
+      uint8_t limit;
+      planner_.setTarget(s, pullToPulseQ4(lines_[s], pulls.pull_um[i][k], limit));
+      if (limit != kWithinLimits) ++clamped;
     }
   }
   last_clamped_ = clamped;
   return Status::kOk;
 }
 
-Status Controller::setPose(const Pose& pose, uint32_t now_ms) {
+Status Controller::setPose(const FixedPose& pose, uint32_t now_ms) {
   const bool relaxed = state_ == MotionState::kRelaxed;
   const Status status = planPose(pose, now_ms);
   if (status != Status::kOk) return status;
   // From Relaxed, energise at the rest pose (the move's start) before moving.
-  if (relaxed) write(0.0f);
+  if (relaxed) write(0);
   for (uint8_t i = 0; i < kMaxSegments; ++i) {
-    pose_.theta1_rad[i] = i < segment_count_ ? pose.theta1_rad[i] : 0.0f;
-    pose_.theta2_rad[i] = i < segment_count_ ? pose.theta2_rad[i] : 0.0f;
+    pose_.theta1[i] = i < segment_count_ ? pose.theta1[i] : 0;
+    pose_.theta2[i] = i < segment_count_ ? pose.theta2[i] : 0;
   }
   pose_known_ = true;
   startMove(now_ms);
   return Status::kOk;
 }
 
+Status Controller::setPose(const Pose& pose, uint32_t now_ms) {
+  for (uint8_t i = 0; i < segment_count_; ++i) {
+    // Float checks first: they keep the conversion in range and refuse NaN.
+    if (!within(pose.theta1_rad[i], -kTwoPi, kTwoPi) ||
+        !within(pose.theta2_rad[i], 0.0f, kMaxTheta2_rad)) {
+      return Status::kOutOfRange;
+    }
+  }
+  FixedPose fixed = fixedPose(pose);
+  for (uint8_t i = segment_count_; i < kMaxSegments; ++i) {
+    fixed.theta1[i] = 0;
+    fixed.theta2[i] = 0;
+  }
+  return setPose(fixed, now_ms);
+}
+
 Status Controller::setSegment(uint8_t segment, float theta1_rad, float theta2_rad,
                               uint32_t now_ms) {
   if (segment >= segment_count_) return Status::kNoSuchSegment;
-  Pose pose = pose_;
-  if (!pose_known_) {
-    // After raw servo moves the other segments have no configuration to keep; use straight.
-    pose = straightPose();
-  }
+  // After raw servo moves the other segments have no configuration to keep; use straight.
+  Pose pose = pose_known_ ? poseRadians() : straightPose();
   pose.theta1_rad[segment] = theta1_rad;
   pose.theta2_rad[segment] = theta2_rad;
   return setPose(pose, now_ms);
+}
+
+Pose Controller::poseRadians() const {
+  Pose pose = straightPose();
+  for (uint8_t i = 0; i < segment_count_; ++i) {
+    pose.theta1_rad[i] = radiansFromBinary(pose_.theta1[i]);
+    pose.theta2_rad[i] = radiansFromBinary(pose_.theta2[i]);
+  }
+  return pose;
 }
 
 Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_ms) {
@@ -255,7 +277,7 @@ Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_
   servoConfig(s, servo);
   if (!within(angle_deg, servo.min_angle_deg, servo.max_angle_deg)) return Status::kOutOfRange;
   beginMove(now_ms);
-  planner_.setTarget(s, angle_deg, angleToTicks(servo, angle_deg));
+  planner_.setTarget(s, pulseQ4(servoAngleToPulse_us(servo, angle_deg)));
   if (s < calibration_.servo_count) pose_known_ = false;
   last_clamped_ = 0;  // a raw command is refused, never clamped
   startMove(now_ms);
@@ -284,7 +306,7 @@ Status Controller::stop(uint32_t now_ms) {
   state_ = MotionState::kHolding;
   write_pending_ = false;
   last_write_ms_ = now_ms;
-  return write(1.0f) ? Status::kOk : Status::kBusError;
+  return write(kProgressDone) ? Status::kOk : Status::kBusError;
 }
 
 Status Controller::relax() {
@@ -331,19 +353,15 @@ ENDO_NOINLINE Status Controller::setCalibration(const Calibration& calibration, 
     prescale_ = prescale;
     ok = bus_.setPrescale(prescale_);
   }
-  // Same angles, ticks re-timed for the (possibly) new oscillator.
+  // The same pulses (angles), re-timed in ticks for the (possibly) new oscillator; the new
+  // zeros and directions change where later pulls go.
+  updateLines();
   planner_.freeze(now_ms);
-  for (uint8_t s = 0; s < servo_count_; ++s) {
-    ServoConfig servo;
-    servoConfig(s, servo);
-    const float a = planner_.target_deg(s);
-    planner_.place(s, a, angleToTicks(servo, a));
-  }
   if (state_ == MotionState::kRelaxed) {
     placeAtRest();  // the rest pose follows the new zeros
   } else {
     state_ = MotionState::kHolding;
-    ok = write(1.0f) && ok;
+    ok = write(kProgressDone) && ok;
   }
   if (!ok) {
     if (bus_errors_ < 255) ++bus_errors_;
@@ -382,33 +400,42 @@ void Controller::feedWatchdog(uint32_t now_ms) {
 }
 
 float Controller::servoAngle_deg(uint8_t index, uint32_t now_ms) const {
-  return planner_.angle_deg(index, planner_.progress(now_ms));
+  return pulseToAngle_deg(index, servoPulseQ4(index, now_ms));
+}
+
+float Controller::servoTarget_deg(uint8_t index) const {
+  return pulseToAngle_deg(index, planner_.target(index));
+}
+
+uint16_t Controller::servoPulseQ4(uint8_t index, uint32_t now_ms) const {
+  return planner_.pulse(index, planner_.progress(now_ms));
 }
 
 uint16_t Controller::servoTicks(uint8_t index, uint32_t now_ms) const {
-  return planner_.ticks(index, planner_.progress(now_ms));
+  return pulseQ4ToTicks(servoPulseQ4(index, now_ms), ticks_per_pulse_q4_q32_);
 }
 
-bool Controller::write(float s) {
+bool Controller::write(uint32_t progress_q16) {
   // Gather ticks by channel, then send each run of consecutive channels in one call (the
-  // driver splits runs into bursts that fit Wire's buffer).
+  // driver splits runs into bursts that fit Wire's buffer). Flags in bytes, not bits: the AVR
+  // shifts by a variable count one bit at a time.
   uint16_t ticks[16];
-  uint16_t used = 0;
+  bool used[16] = {};
   for (uint8_t i = 0; i < servo_count_; ++i) {
-    const uint8_t channel = channelOf(i);
+    const uint8_t channel = lines_[i].channel;
     if (channel > 15) continue;
-    ticks[channel] = planner_.ticks(i, s);
-    used = static_cast<uint16_t>(used | (1u << channel));
+    ticks[channel] = pulseQ4ToTicks(planner_.pulse(i, progress_q16), ticks_per_pulse_q4_q32_);
+    used[channel] = true;
   }
   bool ok = true;
   uint8_t c = 0;
   while (c < 16) {
-    if (!(used & (1u << c))) {
+    if (!used[c]) {
       ++c;
       continue;
     }
     uint8_t run = 1;
-    while (c + run < 16 && (used & (1u << (c + run)))) ++run;
+    while (c + run < 16 && used[c + run]) ++run;
     if (!bus_.writeTicks(c, &ticks[c], run)) ok = false;
     c = static_cast<uint8_t>(c + run);
   }
@@ -433,8 +460,7 @@ Event Controller::update(uint32_t now_ms) {
   if (write_pending_ || (state_ == MotionState::kMoving &&
                          (static_cast<uint32_t>(now_ms - last_write_ms_) >= kUpdatePeriod_ms ||
                           !planner_.moving(now_ms)))) {
-    const float s = planner_.progress(now_ms);
-    if (!write(s)) event = Event::kBusError;
+    if (!write(planner_.progress(now_ms))) event = Event::kBusError;
     write_pending_ = false;
     last_write_ms_ = now_ms;
     if (state_ == MotionState::kMoving && !planner_.moving(now_ms)) {

@@ -24,8 +24,10 @@
  * pulse or gripper command outside the limits is refused with Status::kOutOfRange and changes
  * nothing. Interpolation runs between in-limit points, so no write is ever outside the limits.
  *
- * The robot description is read through a pointer that lives in flash on AVR (progmem.h);
- * the calibrated copy a pose needs is made on the stack for the duration of the call.
+ * The robot description is read through a pointer that lives in flash on AVR (progmem.h).
+ * What a pose needs of it is kept in RAM in the integer units of the pose path (fixed_point.h):
+ * the mapping's geometry and one ServoLine per servo, recomputed at begin() and on every
+ * calibration change, so a pose costs no float arithmetic and no copy of the robot.
  */
 #ifndef ENDO_CORE_CONTROLLER_H
 #define ENDO_CORE_CONTROLLER_H
@@ -108,8 +110,14 @@ class Controller {
   // --- Motion -----------------------------------------------------------------------------
 
   /**
+   * Moves to a whole pose in binary angles (fixed_point.h): theta2 in [0, max_bend] per
+   * segment, theta1 any direction. Servo angles a limit clamps are counted in lastClamped().
+   * The pose path: integers only, as the protocol parses it.
+   */
+  Status setPose(const FixedPose& pose, uint32_t now_ms);
+  /**
    * Moves to a whole pose (theta2 in [0, max_bend_rad] per segment, theta1 any angle in
-   * [-2 pi, 2 pi]). Servo angles a limit clamps are counted in lastClamped().
+   * [-2 pi, 2 pi]), rounded to binary angles.
    */
   Status setPose(const Pose& pose, uint32_t now_ms);
   /// Moves one segment, keeping the others' commanded configuration.
@@ -162,8 +170,10 @@ class Controller {
   // --- Read-back --------------------------------------------------------------------------
 
   MotionState state() const { return state_; }
-  /// The last commanded pose; meaningful when poseKnown().
-  const Pose& pose() const { return pose_; }
+  /// The last commanded pose in binary angles; meaningful when poseKnown().
+  const FixedPose& pose() const { return pose_; }
+  /// The last commanded pose in radians (theta1 in [0, 2 pi)).
+  Pose poseRadians() const;
   /// False after a raw servo command or a calibration change moved away from pose().
   bool poseKnown() const { return pose_known_; }
   /// Servos clamped by the last pose or segment command.
@@ -191,28 +201,37 @@ class Controller {
   /// A servo's present commanded angle (interpolated during a move).
   float servoAngle_deg(uint8_t index, uint32_t now_ms) const;
   /// A servo's target angle.
-  float servoTarget_deg(uint8_t index) const { return planner_.target_deg(index); }
+  float servoTarget_deg(uint8_t index) const;
   /// A servo's present on-time ticks.
   uint16_t servoTicks(uint8_t index, uint32_t now_ms) const;
+  /// A servo's present pulse in 1/16 us.
+  uint16_t servoPulseQ4(uint8_t index, uint32_t now_ms) const;
   /// Prescale in use.
   uint8_t prescale() const { return prescale_; }
   /// Largest theta2 of a segment.
   float maxBend_rad(uint8_t segment) const;
+  /// Largest theta2 of a segment in binary angles (0 for no such segment).
+  int32_t maxBend(uint8_t segment) const {
+    return segment < segment_count_ ? geometry_.segments[segment].max_bend : 0;
+  }
 
  private:
-  Status planPose(const Pose& pose, uint32_t now_ms);
+  Status planPose(const FixedPose& pose, uint32_t now_ms);
   void beginMove(uint32_t now_ms);
   void startMove(uint32_t now_ms);
-  bool write(float s);
-  uint16_t angleToTicks(const ServoConfig& servo, float angle_deg) const;
+  bool write(uint32_t progress_q16);
+  void updateLines();
+  float pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const;
   void placeAtRest();
-  uint8_t channelOf(uint8_t index) const;
 
   const RobotConfig* robot_P_;
   ServoBus& bus_;
   Calibration calibration_;
+  RobotGeometry geometry_;
+  ServoLine lines_[kMaxServos];
+  int32_t ticks_per_pulse_q4_q32_;
   MotionPlanner planner_;
-  Pose pose_;
+  FixedPose pose_;
   Mapping mapping_;
   MotionState state_;
   bool pose_known_;

@@ -5,27 +5,29 @@
 namespace endo {
 
 namespace {
-const float kPi = 3.14159265358979f;
 const float kTwoPi = 6.28318530717959f;
-const float kHalfPi = 1.57079632679490f;
-// atan(4): normalises the smoothed square wave so that it reaches 1 on the boundaries.
-const float kAtan4 = 1.32581766366803f;
+// pi / 2 * 65536: binary-angle units (65536 per turn) to radians * 2^14, as a Q16 factor.
+const int32_t kRadQ14PerBinaryQ16 = 102944;
+// Largest offset a TendonGeometry holds (uint16 micrometres).
+const float kMaxOffset_mm = 65.535f;
 
-// Angle from tendon k to tendon k+1 going counter-clockwise (the last wraps to the first).
-float sectorWidth_rad(const SegmentConfig& segment, uint8_t k) {
-  const uint8_t next = static_cast<uint8_t>((k + 1) % segment.tendon_count);
-  float width = segment.tendons[next].angle_rad - segment.tendons[k].angle_rad;
-  if (width <= 0.0f) width += kTwoPi;
-  return width;
+// The tendon after k going counter-clockwise, and the one before (no division: a modulo by a
+// variable costs about 100 cycles on the AVR).
+uint8_t nextTendon(uint8_t k, uint8_t n) { return static_cast<uint8_t>(k + 1 == n ? 0 : k + 1); }
+uint8_t previousTendon(uint8_t k, uint8_t n) { return static_cast<uint8_t>(k == 0 ? n - 1 : k - 1); }
+
+// Width of the sector from tendon k to tendon k+1 going counter-clockwise (the last wraps to
+// the first), in binary-angle units: 1..65536.
+uint32_t sectorWidth(const SegmentGeometry& segment, uint8_t k) {
+  const uint8_t next = nextTendon(k, segment.tendon_count);
+  const uint16_t width = static_cast<uint16_t>(segment.tendons[next].angle - segment.tendons[k].angle);
+  return width == 0 ? 65536UL : width;
 }
 
-// Makes theta2 non-negative by flipping the bending direction.
-void normaliseBend(float& theta1_rad, float& theta2_rad) {
-  if (theta2_rad < 0.0f) {
-    theta2_rad = -theta2_rad;
-    theta1_rad += kPi;
-  }
-  theta1_rad = wrapAngle_rad(theta1_rad);
+// The full boundary pull S = 2 r * factor (eq. 4 summed over the gaps), in micrometres.
+int32_t boundaryPull_um(const TendonGeometry& tendon, int32_t factor_q15) {
+  // 2 r * factor_q15 / 2^15 = 4 r * factor_q15 / 2^16.
+  return mulShift16(4 * static_cast<int32_t>(tendon.offset_um), factor_q15);
 }
 }  // namespace
 
@@ -53,69 +55,6 @@ Pose straightPose() {
   return pose;
 }
 
-namespace {
-// The tendon-independent part of the boundary pull: gaps * 2 sin(theta2_gap / 2), so that
-// S_k = 2 offset_k * boundaryFactor (one sinf per segment, not per tendon).
-float boundaryFactor(const SegmentConfig& segment, float theta2_rad) {
-  if (theta2_rad < 0.0f) theta2_rad = -theta2_rad;
-  const float gaps = static_cast<float>(gapCount(segment));
-  return gaps * 2.0f * sinf(0.5f * theta2_rad / gaps);
-}
-}  // namespace
-
-float paperBoundaryPull_mm(const SegmentConfig& segment, uint8_t tendon, float theta2_rad) {
-  // D: pulled tendon to the opposite pivot edge, across the spine.
-  const float d_mm = 2.0f * segment.tendons[tendon].offset_mm;
-  // Per gap L - L1 = 2 D sin(theta2_gap / 2) (paper eq. 4), summed over the gaps.
-  return d_mm * boundaryFactor(segment, theta2_rad);
-}
-
-void paperSegmentPulls(const SegmentConfig& segment, float theta1_rad, float theta2_rad,
-                       float pull_mm[kMaxTendons]) {
-  const uint8_t n = segment.tendon_count;
-  for (uint8_t k = 0; k < n; ++k) pull_mm[k] = 0.0f;
-  normaliseBend(theta1_rad, theta2_rad);
-  if (theta2_rad == 0.0f) return;
-
-  // Find the sector [beta_k, beta_k+1) that holds theta1.
-  uint8_t sector = 0;
-  float offset_in_sector = 0.0f;
-  for (uint8_t k = 0; k < n; ++k) {
-    // Both angles lie in [0, 2 pi): one correction wraps their difference.
-    float from_k = theta1_rad - segment.tendons[k].angle_rad;
-    if (from_k < 0.0f) from_k += kTwoPi;
-    if (from_k < sectorWidth_rad(segment, k)) {
-      sector = k;
-      offset_in_sector = from_k;
-      break;
-    }
-  }
-  const uint8_t next = static_cast<uint8_t>((sector + 1) % n);
-  const float width = sectorWidth_rad(segment, sector);
-  const float factor = boundaryFactor(segment, theta2_rad);
-
-  // Boundary actuation: theta1 on a tendon's direction (either end of the sector).
-  const bool on_start = offset_in_sector <= kBoundaryTolerance_rad;
-  const bool on_end = width - offset_in_sector <= kBoundaryTolerance_rad;
-  if (on_start || on_end) {
-    const uint8_t k = on_start ? sector : next;
-    const float s = 2.0f * segment.tendons[k].offset_mm * factor;
-    pull_mm[k] = s;  // L1 = L - 2 D sin(theta2/2)
-    // Neighbours: L2,4 = 0.5 L + 0.5 L1, i.e. half the pull (paper eq. 5).
-    pull_mm[(k + 1) % n] = 0.5f * s;
-    pull_mm[(k + n - 1) % n] = 0.5f * s;
-    return;
-  }
-
-  // Between boundaries: the two tendons bounding the sector, smoothed square wave.
-  const float phi = offset_in_sector / width * kHalfPi;
-  const float cos_phi = cosf(phi);
-  const float sin_phi = sqrtf(1.0f - cos_phi * cos_phi);  // phi in (0, pi/2): sin >= 0
-  const float scale = 2.0f * factor / kAtan4;
-  pull_mm[sector] = segment.tendons[sector].offset_mm * scale * atanf(4.0f * cos_phi);
-  pull_mm[next] = segment.tendons[next].offset_mm * scale * atanf(4.0f * sin_phi);
-}
-
 MappingStatus checkCounts(const RobotConfig& robot) {
   if (robot.segment_count < 1 || robot.segment_count > kMaxSegments) {
     return MappingStatus::kBadSegmentCount;
@@ -127,60 +66,227 @@ MappingStatus checkCounts(const RobotConfig& robot) {
   return MappingStatus::kOk;
 }
 
-MappingStatus paperTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPulls& out) {
+MappingStatus robotGeometry(const RobotConfig& robot, RobotGeometry& out) {
   const MappingStatus counts = checkCounts(robot);
   if (counts != MappingStatus::kOk) return counts;
+  out.segment_count = robot.segment_count;
+  for (uint8_t i = 0; i < robot.segment_count; ++i) {
+    const SegmentConfig& segment = robot.segments[i];
+    SegmentGeometry& g = out.segments[i];
+    if (segment.disc_count < 1 || !(segment.max_bend_rad <= 3.14159265f)) {
+      return MappingStatus::kBadGeometry;
+    }
+    g.gap_count = gapCount(segment);
+    const uint32_t half_gaps = 2UL * g.gap_count;
+    g.half_gap_reciprocal_q24 = static_cast<int32_t>((0x1000000UL + half_gaps / 2) / half_gaps);
+    g.tendon_count = segment.tendon_count;
+    g.max_bend = static_cast<BinaryAngle>(binaryFromRadians(segment.max_bend_rad));
+    for (uint8_t k = 0; k < segment.tendon_count; ++k) {
+      const TendonConfig& tendon = segment.tendons[k];
+      if (!(tendon.offset_mm > 0.0f && tendon.offset_mm <= kMaxOffset_mm)) {
+        return MappingStatus::kBadGeometry;
+      }
+      g.tendons[k].angle = static_cast<BinaryAngle>(binaryFromRadians(wrapAngle_rad(tendon.angle_rad)));
+      g.tendons[k].offset_um = static_cast<uint16_t>(tendon.offset_mm * 1000.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+    }
+  }
+  return MappingStatus::kOk;
+}
+
+FixedPose fixedPose(const Pose& pose) {
+  FixedPose out;
+  for (uint8_t i = 0; i < kMaxSegments; ++i) {
+    out.theta1[i] = static_cast<BinaryAngle>(binaryFromRadians(pose.theta1_rad[i]));
+    int32_t theta2 = binaryFromRadians(pose.theta2_rad[i]);
+    if (theta2 > kHalfTurn) theta2 = kHalfTurn;
+    if (theta2 < -static_cast<int32_t>(kHalfTurn)) theta2 = -static_cast<int32_t>(kHalfTurn);
+    out.theta2[i] = theta2;
+  }
+  return out;
+}
+
+int32_t paperBoundaryFactorQ15(const SegmentGeometry& segment, int32_t theta2) {
+  if (theta2 < 0) theta2 = -theta2;
+  if (theta2 > kHalfTurn) theta2 = kHalfTurn;
+  // Each gap bends by theta2 / gaps; its chord term is 2 sin(theta2 / (2 gaps)). The angle in
+  // BinaryAngle32 units is theta2 * 2^16 / (2 gaps) = (theta2 * 2^8) * (2^24 / (2 gaps)) / 2^16:
+  // a product with the segment's rounded reciprocal (relative error below 3e-7) instead of a
+  // division (620 cycles on the AVR).
+  const BinaryAngle32 half_gap_angle =
+      static_cast<BinaryAngle32>(mulShift16(theta2 << 8, segment.half_gap_reciprocal_q24));
+  return 2 * static_cast<int32_t>(segment.gap_count) * sinQ15(half_gap_angle);
+}
+
+void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32_t theta2,
+                       int32_t pull_um[kMaxTendons]) {
+  const uint8_t n = segment.tendon_count;
+  for (uint8_t k = 0; k < n; ++k) pull_um[k] = 0;
+  if (theta2 < 0) {
+    theta2 = -theta2;
+    theta1 = static_cast<BinaryAngle>(theta1 + kHalfTurn);
+  }
+  if (theta2 == 0) return;
+
+  // Find the sector [beta_k, beta_k+1) that holds theta1 (differences wrap by themselves).
+  uint8_t sector = 0;
+  uint32_t from_start = 0;
+  for (uint8_t k = 0; k < n; ++k) {
+    const uint16_t from_k = static_cast<uint16_t>(theta1 - segment.tendons[k].angle);
+    if (from_k < sectorWidth(segment, k)) {
+      sector = k;
+      from_start = from_k;
+      break;
+    }
+  }
+  const uint8_t next = nextTendon(sector, n);
+  const uint32_t width = sectorWidth(segment, sector);
+  const int32_t factor_q15 = paperBoundaryFactorQ15(segment, theta2);
+
+  // Boundary actuation: theta1 within one unit (9.6e-5 rad) of a tendon's direction.
+  const bool on_start = from_start <= 1;
+  const bool on_end = width - from_start <= 1;
+  if (on_start || on_end) {
+    const uint8_t k = on_start ? sector : next;
+    const int32_t s = boundaryPull_um(segment.tendons[k], factor_q15);
+    pull_um[k] = s;  // L1 = L - 2 D sin(theta2/2)
+    // Neighbours: L2,4 = 0.5 L + 0.5 L1, i.e. half the pull (paper eq. 5), rounded.
+    const int32_t half = (s + 1) / 2;
+    pull_um[nextTendon(k, n)] = half;
+    pull_um[previousTendon(k, n)] = half;
+    return;
+  }
+
+  // Between boundaries: the two tendons bounding the sector, smoothed square wave, with
+  // phi = offset in the sector scaled to a quarter turn (no division for quarter sectors).
+  const uint16_t phi = static_cast<uint16_t>(
+      width == kQuarterTurn ? from_start : (from_start * kQuarterTurn + width / 2) / width);
+  // S * wave_q15 / 2^15 = 2 S * wave_q15 / 2^16.
+  pull_um[sector] =
+      mulShift16(2 * boundaryPull_um(segment.tendons[sector], factor_q15), smoothedWaveQ15(phi));
+  pull_um[next] = mulShift16(2 * boundaryPull_um(segment.tendons[next], factor_q15),
+                             smoothedWaveQ15(static_cast<uint16_t>(kQuarterTurn - phi)));
+}
+
+MappingStatus paperTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
+                               TendonPullsUm& out) {
   const uint8_t n = robot.segments[0].tendon_count;
   for (uint8_t i = 1; i < robot.segment_count; ++i) {
     if (robot.segments[i].tendon_count != n) return MappingStatus::kUnequalTendonCounts;
   }
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    float s_mm[kMaxTendons];
-    paperSegmentPulls(robot.segments[i], pose.theta1_rad[i], pose.theta2_rad[i], s_mm);
+    int32_t s_um[kMaxTendons];
+    paperSegmentPulls(robot.segments[i], pose.theta1[i], pose.theta2[i], s_um);
     for (uint8_t k = 0; k < n; ++k) {
       // psi_i = S_i + sum_{j<i} psi_j (paper eq. 8), per tendon position.
-      float psi = s_mm[k];
-      for (uint8_t j = 0; j < i; ++j) psi += out.pull_mm[j][k];
-      out.pull_mm[i][k] = psi;
+      int32_t psi = s_um[k];
+      for (uint8_t j = 0; j < i; ++j) psi += out.pull_um[j][k];
+      out.pull_um[i][k] = psi;
     }
   }
   return MappingStatus::kOk;
 }
 
-MappingStatus ccTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPulls& out) {
-  const MappingStatus counts = checkCounts(robot);
-  if (counts != MappingStatus::kOk) return counts;
-  // sum_{j<=i} r_k theta2_j cos(theta1_j - beta_k) = r_k (cos beta_k X_i + sin beta_k Y_i),
-  // where (X_i, Y_i) = sum_{j<=i} theta2_j (cos theta1_j, sin theta1_j) is the bend vector
-  // accumulated up to segment i: one cosf/sinf pair per segment and per distinct tendon
-  // angle, instead of one cosf per tendon and proximal segment (24 for ENDO).
-  float x = 0.0f;
-  float y = 0.0f;
-  float cos_beta[kMaxTendons];
-  float sin_beta[kMaxTendons];
+MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
+                            TendonPullsUm& out) {
+  // theta2 in radians * 2^14 (|theta2| <= pi fits in 16 bits, times a Q15 cosine in 32).
+  int32_t theta2_q14[kMaxSegments];
+  for (uint8_t j = 0; j < robot.segment_count; ++j) {
+    theta2_q14[j] = mulShift16(pose.theta2[j], kRadQ14PerBinaryQ16);
+  }
+  // bend[k]: sum_{j<=i} theta2_j cos(theta1_j - beta_k) in radians * 2^16. Segments usually
+  // share their layout: then tendon k of segment i adds one term to segment i-1's sum.
+  int32_t bend[kMaxTendons];
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    x += pose.theta2_rad[i] * cosf(pose.theta1_rad[i]);
-    y += pose.theta2_rad[i] * sinf(pose.theta1_rad[i]);
-    const SegmentConfig& segment = robot.segments[i];
+    const SegmentGeometry& segment = robot.segments[i];
+    const SegmentGeometry* previous = i > 0 ? &robot.segments[i - 1] : 0;
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
-      const TendonConfig& tendon = segment.tendons[k];
-      // Segments usually share their layout: keep the previous segment's cos/sin at k.
-      const SegmentConfig* previous = i > 0 ? &robot.segments[i - 1] : 0;
-      if (previous == 0 || k >= previous->tendon_count ||
-          previous->tendons[k].angle_rad != tendon.angle_rad) {
-        cos_beta[k] = cosf(tendon.angle_rad);
-        sin_beta[k] = sinf(tendon.angle_rad);
+      const BinaryAngle beta = segment.tendons[k].angle;
+      const bool shared = previous != 0 && k < previous->tendon_count && previous->tendons[k].angle == beta;
+      uint8_t j = shared ? i : 0;
+      if (!shared) bend[k] = 0;
+      for (; j <= i; ++j) {
+        const int32_t c = cosQ15(widen(static_cast<BinaryAngle>(pose.theta1[j] - beta)));
+        bend[k] += (theta2_q14[j] * c + 4096) >> 13;
       }
-      out.pull_mm[i][k] = tendon.offset_mm * (cos_beta[k] * x + sin_beta[k] * y);
+      out.pull_um[i][k] = mulShift16(bend[k], segment.tendons[k].offset_um);
     }
   }
   return MappingStatus::kOk;
+}
+
+MappingStatus tendonPulls(Mapping mapping, const RobotGeometry& robot, const FixedPose& pose,
+                          TendonPullsUm& out) {
+  return mapping == Mapping::kPaper ? paperTendonPulls(robot, pose, out)
+                                    : ccTendonPulls(robot, pose, out);
+}
+
+// --- Float edges ------------------------------------------------------------------------------
+
+namespace {
+const float kMmPerUm = 0.001f;
+
+MappingStatus toMillimetres(MappingStatus status, uint8_t segment_count, const TendonPullsUm& pulls,
+                            TendonPulls& out) {
+  if (status != MappingStatus::kOk) return status;
+  for (uint8_t i = 0; i < segment_count; ++i) {
+    for (uint8_t k = 0; k < kMaxTendons; ++k) {
+      out.pull_mm[i][k] = static_cast<float>(pulls.pull_um[i][k]) * kMmPerUm;
+    }
+  }
+  return MappingStatus::kOk;
+}
+
+// One segment as a one-segment robot geometry (pulls of a segment on its own).
+bool segmentGeometry(const SegmentConfig& segment, SegmentGeometry& out) {
+  RobotConfig robot;
+  robot.segment_count = 1;
+  robot.segments[0] = segment;
+  RobotGeometry geometry;
+  if (robotGeometry(robot, geometry) != MappingStatus::kOk) return false;
+  out = geometry.segments[0];
+  return true;
+}
+}  // namespace
+
+void paperSegmentPulls(const SegmentConfig& segment, float theta1_rad, float theta2_rad,
+                       float pull_mm[kMaxTendons]) {
+  for (uint8_t k = 0; k < kMaxTendons; ++k) pull_mm[k] = 0.0f;
+  SegmentGeometry g;
+  if (!segmentGeometry(segment, g)) return;
+  Pose pose = straightPose();
+  pose.theta1_rad[0] = theta1_rad;
+  pose.theta2_rad[0] = theta2_rad;
+  const FixedPose fixed = fixedPose(pose);
+  int32_t pull_um[kMaxTendons];
+  paperSegmentPulls(g, fixed.theta1[0], fixed.theta2[0], pull_um);
+  for (uint8_t k = 0; k < segment.tendon_count; ++k) {
+    pull_mm[k] = static_cast<float>(pull_um[k]) * kMmPerUm;
+  }
+}
+
+float paperBoundaryPull_mm(const SegmentConfig& segment, uint8_t tendon, float theta2_rad) {
+  SegmentGeometry g;
+  if (!segmentGeometry(segment, g) || tendon >= g.tendon_count) return 0.0f;
+  const int32_t factor = paperBoundaryFactorQ15(g, binaryFromRadians(theta2_rad));
+  return static_cast<float>(boundaryPull_um(g.tendons[tendon], factor)) * kMmPerUm;
+}
+
+MappingStatus paperTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPulls& out) {
+  return tendonPulls(Mapping::kPaper, robot, pose, out);
+}
+
+MappingStatus ccTendonPulls(const RobotConfig& robot, const Pose& pose, TendonPulls& out) {
+  return tendonPulls(Mapping::kConstantCurvature, robot, pose, out);
 }
 
 MappingStatus tendonPulls(Mapping mapping, const RobotConfig& robot, const Pose& pose,
                           TendonPulls& out) {
-  return mapping == Mapping::kPaper ? paperTendonPulls(robot, pose, out)
-                                    : ccTendonPulls(robot, pose, out);
+  RobotGeometry geometry;
+  const MappingStatus status = robotGeometry(robot, geometry);
+  if (status != MappingStatus::kOk) return status;
+  TendonPullsUm pulls = {};
+  return toMillimetres(tendonPulls(mapping, geometry, fixedPose(pose), pulls), robot.segment_count,
+                       pulls, out);
 }
 
 }  // namespace endo

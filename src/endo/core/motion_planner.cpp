@@ -1,5 +1,7 @@
 #include "motion_planner.h"
 
+#include "fixed_point.h"
+
 namespace endo {
 
 namespace {
@@ -13,60 +15,52 @@ float smoothstep(float u) {
   return u * u * (3.0f - 2.0f * u);
 }
 
-MotionPlanner::MotionPlanner() : start_ms_(0), duration_ms_(0) {
-  for (uint8_t i = 0; i < kMaxServos; ++i) place(i, 0.0f, 0);
+uint32_t moveDuration_ms(float travel_deg, float max_speed_deg_s, uint32_t min_duration_ms) {
+  uint32_t duration = 0;
+  if (max_speed_deg_s > 0.0f && travel_deg > 0.0f) {
+    duration = static_cast<uint32_t>(kSmoothstepPeak * travel_deg * 1000.0f / max_speed_deg_s) + 1u;
+  }
+  return duration < min_duration_ms ? min_duration_ms : duration;
 }
 
-void MotionPlanner::place(uint8_t i, float angle_deg, uint16_t ticks) {
+MotionPlanner::MotionPlanner() : start_ms_(0), duration_ms_(0) {
+  for (uint8_t i = 0; i < kMaxServos; ++i) place(i, 0);
+}
+
+void MotionPlanner::place(uint8_t i, uint16_t pulse_q4) {
   if (i >= kMaxServos) return;
-  start_deg_[i] = target_deg_[i] = angle_deg;
-  start_ticks_[i] = target_ticks_[i] = ticks;
+  start_q4_[i] = target_q4_[i] = pulse_q4;
 }
 
 void MotionPlanner::freeze(uint32_t now_ms) {
-  const float s = progress(now_ms);
-  for (uint8_t i = 0; i < kMaxServos; ++i) {
-    const float a = angle_deg(i, s);
-    const uint16_t t = ticks(i, s);
-    start_deg_[i] = target_deg_[i] = a;
-    start_ticks_[i] = target_ticks_[i] = t;
-  }
+  const uint32_t s = progress(now_ms);
+  for (uint8_t i = 0; i < kMaxServos; ++i) start_q4_[i] = target_q4_[i] = pulse(i, s);
   start_ms_ = now_ms;
   duration_ms_ = 0;
 }
 
-void MotionPlanner::setTarget(uint8_t i, float angle_deg, uint16_t ticks) {
+void MotionPlanner::setTarget(uint8_t i, uint16_t pulse_q4) {
   if (i >= kMaxServos) return;
-  target_deg_[i] = angle_deg;
-  target_ticks_[i] = ticks;
+  target_q4_[i] = pulse_q4;
 }
 
-uint32_t MotionPlanner::start(uint8_t count, uint32_t now_ms, float max_speed_deg_s,
-                              uint32_t min_duration_ms) {
-  if (count > kMaxServos) count = kMaxServos;
-  float largest_deg = 0.0f;
-  for (uint8_t i = 0; i < count; ++i) {
-    float d = target_deg_[i] - start_deg_[i];
-    if (d < 0.0f) d = -d;
-    if (d > largest_deg) largest_deg = d;
-  }
-  uint32_t duration = 0;
-  if (max_speed_deg_s > 0.0f && largest_deg > 0.0f) {
-    // Round up so the limit holds exactly; +1 ms keeps a tiny move from lasting 0 ms.
-    duration =
-        static_cast<uint32_t>(kSmoothstepPeak * largest_deg * 1000.0f / max_speed_deg_s) + 1u;
-  }
-  if (duration < min_duration_ms) duration = min_duration_ms;
+uint16_t MotionPlanner::travel(uint8_t i) const {
+  return target_q4_[i] >= start_q4_[i] ? static_cast<uint16_t>(target_q4_[i] - start_q4_[i])
+                                       : static_cast<uint16_t>(start_q4_[i] - target_q4_[i]);
+}
+
+void MotionPlanner::start(uint32_t now_ms, uint32_t duration_ms) {
   start_ms_ = now_ms;
-  duration_ms_ = duration;
-  return duration;
+  duration_ms_ = duration_ms;
 }
 
-float MotionPlanner::progress(uint32_t now_ms) const {
-  if (duration_ms_ == 0) return 1.0f;
+uint32_t MotionPlanner::progress(uint32_t now_ms) const {
+  if (duration_ms_ == 0) return kProgressDone;
   const uint32_t elapsed = now_ms - start_ms_;
-  if (elapsed >= duration_ms_) return 1.0f;
-  return smoothstep(static_cast<float>(elapsed) / static_cast<float>(duration_ms_));
+  if (elapsed >= duration_ms_) return kProgressDone;
+  if (elapsed == 0) return 0;  // the first write of a move: no float work
+  const float s = smoothstep(static_cast<float>(elapsed) / static_cast<float>(duration_ms_));
+  return static_cast<uint32_t>(s * 65536.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
 }
 
 bool MotionPlanner::moving(uint32_t now_ms) const {
@@ -78,19 +72,11 @@ uint32_t MotionPlanner::remaining_ms(uint32_t now_ms) const {
   return elapsed >= duration_ms_ ? 0 : duration_ms_ - elapsed;
 }
 
-float MotionPlanner::angle_deg(uint8_t i, float s) const {
-  if (s >= 1.0f) return target_deg_[i];
-  if (s <= 0.0f) return start_deg_[i];  // the first write of a move: no float work
-  return start_deg_[i] + (target_deg_[i] - start_deg_[i]) * s;
-}
-
-uint16_t MotionPlanner::ticks(uint8_t i, float s) const {
-  if (s >= 1.0f) return target_ticks_[i];
-  if (s <= 0.0f) return start_ticks_[i];
-  const float t = static_cast<float>(start_ticks_[i]) +
-                  (static_cast<float>(target_ticks_[i]) - static_cast<float>(start_ticks_[i])) * s;
-  // t >= 0 (between two tick counts), so adding 0.5 and truncating rounds to nearest.
-  return static_cast<uint16_t>(t + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+uint16_t MotionPlanner::pulse(uint8_t i, uint32_t s) const {
+  if (s >= kProgressDone) return target_q4_[i];
+  if (s == 0) return start_q4_[i];
+  const int32_t delta = static_cast<int32_t>(target_q4_[i]) - static_cast<int32_t>(start_q4_[i]);
+  return static_cast<uint16_t>(start_q4_[i] + mulShift16(delta, static_cast<int32_t>(s)));
 }
 
 }  // namespace endo

@@ -26,13 +26,20 @@ namespace endo {
 /// Most servos one controller drives: every tendon plus the gripper.
 const uint8_t kMaxServos = kMaxSegments * kMaxTendons + 1;
 
-/// Interpolates up to kMaxServos servo angles (deg) and their PCA9685 ticks together.
+/// Progress of a move in Q16: 65536 = arrived.
+const uint32_t kProgressDone = 65536UL;
+
+/**
+ * Interpolates up to kMaxServos servo positions together. Positions are pulses in 1/16 us
+ * (actuation.h): the unit the servo obeys, so the path between two in-limit points stays in
+ * the limits, and the controller turns them into ticks with one integer product per write.
+ */
 class MotionPlanner {
  public:
   MotionPlanner();
 
-  /// Places servo i at an angle with no motion (power-up, relax).
-  void place(uint8_t i, float angle_deg, uint16_t ticks);
+  /// Places servo i at a position with no motion (power-up, relax).
+  void place(uint8_t i, uint16_t pulse_q4);
 
   /**
    * Ends the current move where it is at now_ms: every servo's start and target become its
@@ -42,19 +49,20 @@ class MotionPlanner {
   void freeze(uint32_t now_ms);
 
   /// Sets the target of servo i for the next start(); call after freeze().
-  void setTarget(uint8_t i, float angle_deg, uint16_t ticks);
+  void setTarget(uint8_t i, uint16_t pulse_q4);
+
+  /// Distance servo i has to go in the move being set up (1/16 us).
+  uint16_t travel(uint8_t i) const;
 
   /**
    * Starts the move towards the targets set since freeze().
-   * @param count           servos to consider (0..kMaxServos)
-   * @param max_speed_deg_s speed limit of the fastest servo (> 0)
-   * @param min_duration_ms the move lasts at least this long (0: as fast as the limit allows)
-   * @return the move's duration in ms
+   * @param now_ms      start time
+   * @param duration_ms how long the move takes (moveDuration_ms); 0: arrive at once
    */
-  uint32_t start(uint8_t count, uint32_t now_ms, float max_speed_deg_s, uint32_t min_duration_ms);
+  void start(uint32_t now_ms, uint32_t duration_ms);
 
-  /// Smoothstep progress s in [0, 1] at now_ms.
-  float progress(uint32_t now_ms) const;
+  /// Smoothstep progress at now_ms, Q16 (0..kProgressDone).
+  uint32_t progress(uint32_t now_ms) const;
 
   /// True while a move started and has not reached its end at now_ms.
   bool moving(uint32_t now_ms) const;
@@ -62,32 +70,31 @@ class MotionPlanner {
   /// Milliseconds left in the current move at now_ms (0 when arrived).
   uint32_t remaining_ms(uint32_t now_ms) const;
 
-  /// Servo i's angle at progress s.
-  float angle_deg(uint8_t i, float s) const;
+  /// Servo i's pulse at progress s (Q16).
+  uint16_t pulse(uint8_t i, uint32_t s) const;
 
-  /// Servo i's on-time ticks at progress s.
-  uint16_t ticks(uint8_t i, float s) const;
-
-  /// Servo i's target angle.
-  float target_deg(uint8_t i) const { return target_deg_[i]; }
-
-  /// Servo i's target ticks.
-  uint16_t targetTicks(uint8_t i) const { return target_ticks_[i]; }
+  /// Servo i's target pulse.
+  uint16_t target(uint8_t i) const { return target_q4_[i]; }
 
   /// Duration of the current (or last) move.
   uint32_t duration_ms() const { return duration_ms_; }
 
  private:
-  float start_deg_[kMaxServos];
-  float target_deg_[kMaxServos];
-  uint16_t start_ticks_[kMaxServos];
-  uint16_t target_ticks_[kMaxServos];
+  uint16_t start_q4_[kMaxServos];
+  uint16_t target_q4_[kMaxServos];
   uint32_t start_ms_;
   uint32_t duration_ms_;
 };
 
 /// Smoothstep 3u^2 - 2u^3 of u clamped to [0, 1].
 float smoothstep(float u);
+
+/**
+ * Duration of a move whose fastest servo turns travel_deg: smoothstep peaks at 1.5 times its
+ * mean speed, so it lasts at least 1.5 travel / max_speed (rounded up, +1 ms so that a tiny
+ * move never lasts 0 ms), and at least min_duration_ms. 0 when nothing moves.
+ */
+uint32_t moveDuration_ms(float travel_deg, float max_speed_deg_s, uint32_t min_duration_ms);
 
 }  // namespace endo
 

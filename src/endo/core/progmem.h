@@ -10,6 +10,7 @@
 #define ENDO_CORE_PROGMEM_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #if defined(__AVR__)
@@ -50,6 +51,15 @@ inline const char* readProgmemPointer(const char* const* p) {
 }
 
 /// Reads one byte declared ENDO_PROGMEM.
+inline uint8_t readProgmemByte(const uint8_t* p) {
+#if defined(__AVR__)
+  return pgm_read_byte(p);
+#else
+  return *p;
+#endif
+}
+
+/// Reads one character declared ENDO_PROGMEM.
 inline char readProgmemChar(const char* p) {
 #if defined(__AVR__)
   return static_cast<char>(pgm_read_byte(p));

@@ -8,8 +8,6 @@
 namespace endo {
 
 namespace {
-const float kDegPerRad = 57.2957795130823f;
-const float kRadPerDeg = 0.0174532925199433f;
 
 // Every text is in flash (progmem.h): on the Uno, RAM is the scarce resource.
 const char kOk[] ENDO_PROGMEM = "ok";
@@ -311,7 +309,7 @@ bool Protocol::numberField(const Command& cmd, uint8_t i, float& out) {
     failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
     return false;
   }
-  out = cmd.fields[i].number;
+  out = decimalValue(cmd.fields[i].number);
   return true;
 }
 
@@ -326,7 +324,9 @@ bool Protocol::intField(const Command& cmd, uint8_t i, float lo, float hi, int32
     failRange(static_cast<uint8_t>(i + 1));
     return false;
   }
-  out = static_cast<int32_t>(x);
+  // Without decimals the mantissa is the integer itself, exactly (a float rounds above 2^24).
+  const Decimal& number = cmd.fields[i].number;
+  out = number.decimals == 0 ? number.mantissa : static_cast<int32_t>(x);
   return true;
 }
 
@@ -455,24 +455,31 @@ void Protocol::putMove(Status status, uint8_t range_field) {
   endReply();
 }
 
-bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose& pose) {
-  float t1;
-  float t2;
-  if (!numberField(cmd, field, t1) || !numberField(cmd, static_cast<uint8_t>(field + 1), t2)) {
-    return false;
+bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, FixedPose& pose) {
+  // Degrees straight to binary angles, in integers: the pose path has no float.
+  for (uint8_t j = 0; j < 2; ++j) {
+    const uint8_t i = static_cast<uint8_t>(field + j);
+    if (!cmd.isNumber(i)) {
+      failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
+      return false;
+    }
   }
-  if (!(t1 >= -360.0f && t1 <= 360.0f)) {
+  int32_t t1;
+  int32_t t2;
+  if (!binaryFromDegrees(cmd.fields[field].number.mantissa, cmd.fields[field].number.decimals, t1) ||
+      t1 < -65536L || t1 > 65536L) {
     failRange(static_cast<uint8_t>(field + 1));
     return false;
   }
   // The controller checks theta2 too; checking here names the field in the answer.
-  const float t2_rad = t2 * kRadPerDeg;
-  if (!(t2 >= 0.0f && t2_rad <= controller_.maxBend_rad(segment) + 1e-5f)) {
+  const Decimal& bend = cmd.fields[field + 1].number;
+  if (!binaryFromDegrees(bend.mantissa, bend.decimals, t2) || t2 < 0 ||
+      t2 > controller_.maxBend(segment) + 1) {
     failRange(static_cast<uint8_t>(field + 2));
     return false;
   }
-  pose.theta1_rad[segment] = t1 * kRadPerDeg;
-  pose.theta2_rad[segment] = t2_rad;
+  pose.theta1[segment] = static_cast<BinaryAngle>(t1);
+  pose.theta2[segment] = t2;
   return true;
 }
 
@@ -482,10 +489,10 @@ void Protocol::putBends(uint8_t first, uint8_t last) {
     return;
   }
   beginReply(true);
-  const Pose& pose = controller_.pose();
+  const FixedPose& pose = controller_.pose();
   for (uint8_t i = first; i <= last; ++i) {
-    putKeyFloat(kSpace, pose.theta1_rad[i] * kDegPerRad, 2);
-    putKeyFloat(kSpace, pose.theta2_rad[i] * kDegPerRad, 2);
+    putKeyFloat(kSpace, degreesFromBinary(pose.theta1[i]), 2);
+    putKeyFloat(kSpace, degreesFromBinary(pose.theta2[i]), 2);
   }
   endReply();
 }
@@ -510,7 +517,7 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
     return;
   }
   if (!needFields(cmd, static_cast<uint8_t>(offset + 2 * (last - first + 1)))) return;
-  Pose pose = controller_.poseKnown() ? controller_.pose() : straightPose();
+  FixedPose pose = controller_.poseKnown() ? controller_.pose() : FixedPose();
   for (uint8_t i = first; i <= last; ++i, offset = static_cast<uint8_t>(offset + 2)) {
     if (!readBend(cmd, offset, i, pose)) return;
   }

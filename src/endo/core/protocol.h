@@ -124,7 +124,7 @@ class Protocol {
   const char* calibrationSourceName_P() const;
   bool applyCalibration(const Calibration& calibration, uint32_t now_ms, uint8_t field);
   void doPose(const Command& cmd, uint32_t now_ms);
-  bool readBend(const Command& cmd, uint8_t field, uint8_t segment, Pose& pose);
+  bool readBend(const Command& cmd, uint8_t field, uint8_t segment, FixedPose& pose);
   void putBends(uint8_t first, uint8_t last);
   float putAngles(uint8_t index, uint32_t now_ms);
   void doServo(const Command& cmd, uint32_t now_ms, bool pulse);
