@@ -35,12 +35,14 @@ TEST(Pca9685, TicksHandComputed) {
 TEST(Servo, PullToAngleAndBack) {
   const RobotConfig robot = test::endoLikeRobot();
   ServoConfig servo = robot.segments[0].tendons[0].servo;
-  // R = 5.477410 mm: a pull of R * pi/2 is a quarter turn.
-  EXPECT_NEAR(pullToServoAngle_deg(servo, 5.477410f * 1.5707963f), 90.0f, 1e-3);
+  // R = 5.4775 mm (eq. 1): a pull of R * pi/2 is a quarter turn.
+  const float r = servo.pulley_radius_mm;
+  EXPECT_NEAR(r, 5.47741f, 1e-3);
+  EXPECT_NEAR(pullToServoAngle_deg(servo, r * 1.5707963f), 90.0f, 1e-3);
   servo.direction = -1;
   servo.zero_deg = 180.0f;
-  EXPECT_NEAR(pullToServoAngle_deg(servo, 5.477410f * 1.5707963f), 90.0f, 1e-3);
-  EXPECT_NEAR(servoAngleToPull_mm(servo, 90.0f), 5.477410f * 1.5707963f, 1e-4);
+  EXPECT_NEAR(pullToServoAngle_deg(servo, r * 1.5707963f), 90.0f, 1e-3);
+  EXPECT_NEAR(servoAngleToPull_mm(servo, 90.0f), r * 1.5707963f, 1e-4);
 }
 
 TEST(Servo, ClampsAndReports) {

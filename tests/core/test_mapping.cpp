@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <string>
 
 #include "endo/core/mapping.h"
 #include "endo/core/pulley.h"
@@ -16,14 +18,17 @@ constexpr float kDeg = 3.14159265f / 180.0f;
 // theta2 = 90 deg: each gap bends 18 deg, so per gap L - L1 = 2 D sin(9 deg)
 // = 22 * 0.156434465 = 3.441558 mm, and the segment's pull S = 5 * 3.441558 = 17.207791 mm.
 constexpr float kS90 = 17.207791f;
+// The mappings compute in whole micrometres (fixed_point.h): a hand-computed pull is met to
+// within one.
+constexpr float kUm = 1e-3f;
 
 TEST(PaperMapping, BoundaryPullsCardinalTendonAndHalvesNeighbours) {
   const RobotConfig robot = test::endoLikeRobot();
   float pull[kMaxTendons];
   paperSegmentPulls(robot.segments[0], 0.0f, 90 * kDeg, pull);
-  EXPECT_NEAR(pull[0], kS90, 1e-4);         // L1 = L - 2 D sin(theta2/2), summed over gaps
-  EXPECT_NEAR(pull[1], 0.5f * kS90, 1e-4);  // L2,4 = 0.5 L + 0.5 L1
-  EXPECT_NEAR(pull[3], 0.5f * kS90, 1e-4);
+  EXPECT_NEAR(pull[0], kS90, kUm);         // L1 = L - 2 D sin(theta2/2), summed over gaps
+  EXPECT_NEAR(pull[1], 0.5f * kS90, kUm);  // L2,4 = 0.5 L + 0.5 L1
+  EXPECT_NEAR(pull[3], 0.5f * kS90, kUm);
   EXPECT_FLOAT_EQ(pull[2], 0.0f);  // L3 = L: the opposite tendon is unaltered
 }
 
@@ -122,10 +127,11 @@ TEST(PaperMapping, RejectsUnequalTendonLayouts) {
 TEST(PulleyRule, EquationOneHandComputed) {
   // R_i psi_max = sum_{j<=i} S_j,max with psi_max = pi: R = 17.207791 * i / pi.
   const RobotConfig robot = test::endoLikeRobot();
-  EXPECT_NEAR(segmentMaxPull_mm(robot.segments[0]), kS90, 1e-4);
-  EXPECT_NEAR(pulleyRadius_mm(robot, 0, 3.14159265f), 5.477410f, 1e-4);
-  EXPECT_NEAR(pulleyRadius_mm(robot, 1, 3.14159265f), 10.954820f, 1e-4);
-  EXPECT_NEAR(pulleyRadius_mm(robot, 2, 3.14159265f), 16.432230f, 1e-4);
+  EXPECT_NEAR(segmentMaxPull_mm(robot.segments[0]), kS90, kUm);
+  // S is a whole number of micrometres (17208 um): the radii follow it within 1 um.
+  EXPECT_NEAR(pulleyRadius_mm(robot, 0, 3.14159265f), 5.477410f, kUm);
+  EXPECT_NEAR(pulleyRadius_mm(robot, 1, 3.14159265f), 10.954820f, kUm);
+  EXPECT_NEAR(pulleyRadius_mm(robot, 2, 3.14159265f), 16.432230f, kUm);
 }
 
 TEST(CcMapping, HandComputedCouplingThroughProximalSegments) {
@@ -157,7 +163,8 @@ TEST(CcMapping, BendVectorFormEqualsTheSumOverProximalSegments) {
     seed = seed * 1664525u + 1013904223u;
     return lo + (hi - lo) * static_cast<float>(seed >> 8) / 16777216.0f;
   };
-  for (int n = 0; n < 200; ++n) {
+  double worst = 0.0;
+  for (int n = 0; n < 2000; ++n) {
     Pose pose = straightPose();
     for (int i = 0; i < 3; ++i) {
       pose.theta1_rad[i] = uniform(-6.2f, 6.2f);
@@ -172,11 +179,73 @@ TEST(CcMapping, BendVectorFormEqualsTheSumOverProximalSegments) {
         for (int j = 0; j <= i; ++j) {
           expected += t.offset_mm * pose.theta2_rad[j] * std::cos(pose.theta1_rad[j] - t.angle_rad);
         }
-        EXPECT_NEAR(pulls.pull_mm[i][k], expected, 2e-5)
+        worst = std::max(worst, std::fabs(pulls.pull_mm[i][k] - expected));
+        EXPECT_NEAR(pulls.pull_mm[i][k], expected, 2 * kUm)
             << "pose " << n << " tendon " << i << "," << k;
       }
     }
   }
+  RecordProperty("largest_difference_um", std::to_string(worst * 1000.0));
+}
+
+// The paper's formulas in double precision, as printed (mapping.h gives our reading): the
+// oracle for the integer mapping.
+void referencePaperSegment(const SegmentConfig& segment, double theta1, double theta2,
+                           double pull[kMaxTendons]) {
+  const int n = segment.tendon_count;
+  for (int k = 0; k < kMaxTendons; ++k) pull[k] = 0.0;
+  if (theta2 < 0) {
+    theta2 = -theta2;
+    theta1 += M_PI;
+  }
+  theta1 = std::fmod(theta1, 2 * M_PI);
+  if (theta1 < 0) theta1 += 2 * M_PI;
+  if (theta2 == 0) return;
+  const double gaps = segment.disc_count;
+  const double factor = gaps * 2.0 * std::sin(theta2 / (2.0 * gaps));
+  for (int k = 0; k < n; ++k) {
+    const int next = (k + 1) % n;
+    double width = segment.tendons[next].angle_rad - segment.tendons[k].angle_rad;
+    if (width <= 0) width += 2 * M_PI;
+    double from = theta1 - segment.tendons[k].angle_rad;
+    if (from < 0) from += 2 * M_PI;
+    if (from >= width) continue;
+    const double phi = from / width * M_PI / 2;
+    pull[k] = 2 * segment.tendons[k].offset_mm * factor * std::atan(4 * std::cos(phi)) / std::atan(4.0);
+    pull[next] = 2 * segment.tendons[next].offset_mm * factor * std::atan(4 * std::sin(phi)) / std::atan(4.0);
+    return;
+  }
+}
+
+TEST(PaperMapping, IntegerFormIsThePapersFormulasWithinFourMicrometres) {
+  // Between the boundaries (theta1 more than 3e-4 rad from a tendon: the model jumps there,
+  // and the boundary test is 1 binary-angle unit, 9.6e-5 rad, instead of 1e-4 rad). Most of
+  // the difference is theta1's rounding to a binary angle (up to 4.8e-5 rad), times the
+  // wave's steepest slope (3 per radian of phi) and S (17.2 mm at 90 deg): up to 2.5 um; the
+  // wave's table adds up to 1 um. A servo tick on ENDO's smallest pulley is 46 um.
+  const RobotConfig robot = test::endoLikeRobot();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> direction(-6.28f, 6.28f);
+  std::uniform_real_distribution<float> bend(0.0f, 1.5707963f);
+  double worst = 0.0;
+  int compared = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const float theta1 = direction(rng);
+    const float theta2 = bend(rng);
+    const double wrapped = std::fmod(std::fmod(static_cast<double>(theta1), M_PI / 2) + M_PI / 2, M_PI / 2);
+    if (wrapped < 3e-4 || wrapped > M_PI / 2 - 3e-4) continue;
+    float pull[kMaxTendons];
+    double expected[kMaxTendons];
+    paperSegmentPulls(robot.segments[0], theta1, theta2, pull);
+    referencePaperSegment(robot.segments[0], theta1, theta2, expected);
+    for (int k = 0; k < 4; ++k) {
+      worst = std::max(worst, std::fabs(pull[k] - expected[k]));
+      ASSERT_NEAR(pull[k], expected[k], 4 * kUm) << theta1 << " " << theta2 << " tendon " << k;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 19000);
+  RecordProperty("largest_difference_um", std::to_string(worst * 1000.0));
 }
 
 TEST(CcMapping, ContinuousInTheta1) {
@@ -187,7 +256,7 @@ TEST(CcMapping, ContinuousInTheta1) {
   for (int i = 0; i < 3; ++i) pose.theta2_rad[i] = 80 * kDeg;
   TendonPulls previous{}, current{};
   const float step = 0.001f;
-  const float bound = step * 3 * 5.5f * 80 * kDeg * 1.01f + 1e-4f;
+  const float bound = step * 3 * 5.5f * 80 * kDeg * 1.01f + 2 * kUm;
   for (int n = 0; n <= 6284; ++n) {
     for (int i = 0; i < 3; ++i)
       pose.theta1_rad[i] = static_cast<float>(n) * step * static_cast<float>(i + 1);

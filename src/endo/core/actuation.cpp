@@ -77,7 +77,12 @@ uint16_t pulseQ4(float pulse_us) {
 }
 
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) {
-  return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
+  // Up to 4 ms (every servo pulse) through the pose path's integer steps, so that a raw pulse
+  // and a pose that reach the same pulse give the same ticks; longer on-times (not servos)
+  // directly.
+  if (pulse_us < 4095.0f) return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
+  const float ticks = pulse_us * static_cast<float>(oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
+  return ticks >= 4095.0f ? 4095 : static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
 }
 
 float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale) {

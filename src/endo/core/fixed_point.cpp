@@ -5,19 +5,21 @@
 namespace endo {
 
 namespace {
-// kSinQuarter[i] = round(32768 sin(i pi / 256)), i = 0..128: one quarter wave, 128 steps.
-const uint16_t kSinQuarter[129] ENDO_PROGMEM = {
-    0, 402, 804, 1206, 1608, 2009, 2411, 2811, 3212, 3612, 4011, 4410,
-    4808, 5205, 5602, 5998, 6393, 6787, 7180, 7571, 7962, 8351, 8740, 9127,
-    9512, 9896, 10279, 10660, 11039, 11417, 11793, 12167, 12540, 12910, 13279, 13646,
-    14010, 14373, 14733, 15091, 15447, 15800, 16151, 16500, 16846, 17190, 17531, 17869,
-    18205, 18538, 18868, 19195, 19520, 19841, 20160, 20475, 20788, 21097, 21403, 21706,
-    22006, 22302, 22595, 22884, 23170, 23453, 23732, 24008, 24279, 24548, 24812, 25073,
-    25330, 25583, 25833, 26078, 26320, 26557, 26791, 27020, 27246, 27467, 27684, 27897,
-    28106, 28311, 28511, 28707, 28899, 29086, 29269, 29448, 29622, 29792, 29957, 30118,
-    30274, 30425, 30572, 30715, 30853, 30986, 31114, 31238, 31357, 31471, 31581, 31686,
-    31786, 31881, 31972, 32058, 32138, 32214, 32286, 32352, 32413, 32470, 32522, 32568,
-    32610, 32647, 32679, 32706, 32729, 32746, 32758, 32766, 32768,
+// kSinQuarter[i] = round(65536 sin(i pi / 256)), i = 0..127: one quarter wave in 128 steps
+// (the 129th, sin(pi / 2) = 65536, does not fit in 16 bits and is written in sinQ16). Q16
+// rather than Q15: the paper's boundary factor multiplies a small sine by 2 gaps.
+const uint16_t kSinQuarter[128] ENDO_PROGMEM = {
+    0, 804, 1608, 2412, 3216, 4019, 4821, 5623, 6424, 7224, 8022, 8820,
+    9616, 10411, 11204, 11996, 12785, 13573, 14359, 15143, 15924, 16703, 17479, 18253,
+    19024, 19792, 20557, 21320, 22078, 22834, 23586, 24335, 25080, 25821, 26558, 27291,
+    28020, 28745, 29466, 30182, 30893, 31600, 32303, 33000, 33692, 34380, 35062, 35738,
+    36410, 37076, 37736, 38391, 39040, 39683, 40320, 40951, 41576, 42194, 42806, 43412,
+    44011, 44604, 45190, 45769, 46341, 46906, 47464, 48015, 48559, 49095, 49624, 50146,
+    50660, 51166, 51665, 52156, 52639, 53114, 53581, 54040, 54491, 54934, 55368, 55794,
+    56212, 56621, 57022, 57414, 57798, 58172, 58538, 58896, 59244, 59583, 59914, 60235,
+    60547, 60851, 61145, 61429, 61705, 61971, 62228, 62476, 62714, 62943, 63162, 63372,
+    63572, 63763, 63944, 64115, 64277, 64429, 64571, 64704, 64827, 64940, 65043, 65137,
+    65220, 65294, 65358, 65413, 65457, 65492, 65516, 65531,
 };
 
 // kWave[i] = round(32768 atan(4 cos(i pi / 512)) / atan(4)), i = 0..256: the paper's smoothed
@@ -59,7 +61,7 @@ int32_t readTable(const uint16_t* table_P, uint16_t i) {
 int32_t interpolate(const uint16_t* table_P, uint16_t i, uint16_t f) {
   const int32_t a = readTable(table_P, i);
   if (f == 0) return a;
-  // |b - a| <= 607 in either table: a 16 x 16-bit product.
+  // |b - a| <= 607: a 16 x 16-bit product.
   const int16_t rise = static_cast<int16_t>(readTable(table_P, static_cast<uint16_t>(i + 1)) - a);
   return a + ((static_cast<int32_t>(rise) * f + 32768) >> 16);
 }
@@ -238,10 +240,15 @@ bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out) {
     mdeg *= 10;
   }
   if (mdeg > kLimit_mdeg || mdeg < -kLimit_mdeg) return false;
-  // 65536 / 360000 units per millidegree = 12216795.3 / 2^26; |mdeg| <= 1e6 keeps the
-  // intermediate below 2^28.
+  // units = mdeg * 65536 / 360000 = mdeg * 1024 / 5625. A product with the rounded factor
+  // 12216795 / 2^26 comes within 0.005 of it; the remainder then settles the rounding exactly
+  // (5625 is odd: never a tie), with no division.
   const int32_t kUnitsPerMdegQ26 = 12216795;
-  out = (mulShift16(mdeg, kUnitsPerMdegQ26) + 512) >> 10;
+  int32_t units = (mulShift16(mdeg, kUnitsPerMdegQ26) + 512) >> 10;
+  const int32_t remainder = mdeg * 1024 - units * 5625;
+  if (remainder > 2812) ++units;
+  if (remainder < -2812) --units;
+  out = units;
   return true;
 }
 
@@ -249,18 +256,25 @@ float degreesFromBinary(int32_t angle) { return static_cast<float>(angle) * (360
 
 float radiansFromBinary(int32_t angle) { return static_cast<float>(angle) / kBinaryPerRad; }
 
-int32_t sinQ15(BinaryAngle32 angle) {
+int32_t sinQ16(BinaryAngle32 angle) {
   const uint8_t quadrant = static_cast<uint8_t>(angle >> 24) >> 6;
-  uint32_t within = angle & static_cast<uint32_t>(0x3FFFFFFF);  // position in the quadrant, 2^30 = a quarter turn
+  uint32_t within = angle & static_cast<uint32_t>(0x3FFFFFFF);  // 2^30 = a quarter turn
   // sin rises over quadrants 0 and 2 and falls over 1 and 3: mirror the falling ones.
   if (quadrant & 1) within = static_cast<uint32_t>(0x40000000) - within;
   // 128 steps of 2^23: the step is bits 23..29, the fraction bits 7..22 (built from
   // byte-aligned pieces; the AVR shifts 32 bits by one bit per instruction pair).
-  const uint16_t high = static_cast<uint16_t>(within >> 16);
-  const uint16_t i = static_cast<uint16_t>(high >> 7);
+  const uint16_t i = static_cast<uint16_t>(static_cast<uint16_t>(within >> 16) >> 7);
   const uint16_t f = static_cast<uint16_t>((static_cast<uint16_t>(within >> 8) << 1) |
                                            (static_cast<uint8_t>(within) >> 7));
-  const int32_t value = i >= 128 ? kOneQ15 : interpolate(kSinQuarter, i, f);
+  int32_t value = kOneQ16;
+  if (i < 128) {
+    value = readTable(kSinQuarter, i);
+    if (f != 0) {
+      const int32_t next = i == 127 ? kOneQ16 : readTable(kSinQuarter, static_cast<uint16_t>(i + 1));
+      // |next - value| <= 805: a 16 x 16-bit product.
+      value += (static_cast<int32_t>(static_cast<int16_t>(next - value)) * f + 32768) >> 16;
+    }
+  }
   return quadrant & 2 ? -value : value;
 }
 

@@ -13,10 +13,10 @@
  * Units:
  * - BinaryAngle: 65536 per turn (9.6e-5 rad), wraps by unsigned overflow; BinaryAngle32:
  *   2^32 per turn, for arguments that need the finer steps (a gap's share of a bend).
- * - Q15 values: 32768 = 1.0.
+ * - Q15 values: 32768 = 1.0; Q16 values: 65536 = 1.0.
  *
- * Accuracy (tests/core/test_fixed_point.cpp): sinQ15 within 4e-5 of sin, the smoothed wave
- * within 7e-5 of atan(4 cos phi) / atan(4).
+ * Accuracy (tests/core/test_fixed_point.cpp): sinQ16 within 3.5e-5 of sin, the smoothed wave
+ * within 7e-5 of atan(4 cos phi) / atan(4); degrees and radians round to the nearest unit.
  */
 #ifndef ENDO_CORE_FIXED_POINT_H
 #define ENDO_CORE_FIXED_POINT_H
@@ -36,6 +36,8 @@ const uint16_t kQuarterTurn = 16384;
 const uint16_t kHalfTurn = 32768;
 /// 1.0 in Q15.
 const int32_t kOneQ15 = 32768;
+/// 1.0 in Q16.
+const int32_t kOneQ16 = 65536;
 
 /// BinaryAngle units per radian (65536 / 2 pi).
 const float kBinaryPerRad = 10430.3783505f;
@@ -58,11 +60,11 @@ float degreesFromBinary(int32_t angle);
 /// Radians of a signed binary-angle count.
 float radiansFromBinary(int32_t angle);
 
-/// sin in Q15 (-32768..32768), from a 129-entry quarter-wave table, linearly interpolated.
-int32_t sinQ15(BinaryAngle32 angle);
+/// sin in Q16 (-65536..65536), from a 128-step quarter-wave table, linearly interpolated.
+int32_t sinQ16(BinaryAngle32 angle);
 
-/// cos in Q15.
-inline int32_t cosQ15(BinaryAngle32 angle) { return sinQ15(angle + 0x40000000UL); }
+/// cos in Q16.
+inline int32_t cosQ16(BinaryAngle32 angle) { return sinQ16(angle + 0x40000000UL); }
 
 /// BinaryAngle widened to BinaryAngle32.
 inline BinaryAngle32 widen(BinaryAngle angle) { return static_cast<BinaryAngle32>(angle) << 16; }

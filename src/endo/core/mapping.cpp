@@ -25,9 +25,8 @@ uint32_t sectorWidth(const SegmentGeometry& segment, uint8_t k) {
 }
 
 // The full boundary pull S = 2 r * factor (eq. 4 summed over the gaps), in micrometres.
-int32_t boundaryPull_um(const TendonGeometry& tendon, int32_t factor_q15) {
-  // 2 r * factor_q15 / 2^15 = 4 r * factor_q15 / 2^16.
-  return mulShift16(4 * static_cast<int32_t>(tendon.offset_um), factor_q15);
+int32_t boundaryPull_um(const TendonGeometry& tendon, int32_t factor_q16) {
+  return mulShift16(2 * static_cast<int32_t>(tendon.offset_um), factor_q16);
 }
 }  // namespace
 
@@ -105,7 +104,7 @@ FixedPose fixedPose(const Pose& pose) {
   return out;
 }
 
-int32_t paperBoundaryFactorQ15(const SegmentGeometry& segment, int32_t theta2) {
+int32_t paperBoundaryFactorQ16(const SegmentGeometry& segment, int32_t theta2) {
   if (theta2 < 0) theta2 = -theta2;
   if (theta2 > kHalfTurn) theta2 = kHalfTurn;
   // Each gap bends by theta2 / gaps; its chord term is 2 sin(theta2 / (2 gaps)). The angle in
@@ -114,7 +113,7 @@ int32_t paperBoundaryFactorQ15(const SegmentGeometry& segment, int32_t theta2) {
   // division (620 cycles on the AVR).
   const BinaryAngle32 half_gap_angle =
       static_cast<BinaryAngle32>(mulShift16(theta2 << 8, segment.half_gap_reciprocal_q24));
-  return 2 * static_cast<int32_t>(segment.gap_count) * sinQ15(half_gap_angle);
+  return 2 * static_cast<int32_t>(segment.gap_count) * sinQ16(half_gap_angle);
 }
 
 void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32_t theta2,
@@ -140,14 +139,14 @@ void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32
   }
   const uint8_t next = nextTendon(sector, n);
   const uint32_t width = sectorWidth(segment, sector);
-  const int32_t factor_q15 = paperBoundaryFactorQ15(segment, theta2);
+  const int32_t factor_q16 = paperBoundaryFactorQ16(segment, theta2);
 
   // Boundary actuation: theta1 within one unit (9.6e-5 rad) of a tendon's direction.
   const bool on_start = from_start <= 1;
   const bool on_end = width - from_start <= 1;
   if (on_start || on_end) {
     const uint8_t k = on_start ? sector : next;
-    const int32_t s = boundaryPull_um(segment.tendons[k], factor_q15);
+    const int32_t s = boundaryPull_um(segment.tendons[k], factor_q16);
     pull_um[k] = s;  // L1 = L - 2 D sin(theta2/2)
     // Neighbours: L2,4 = 0.5 L + 0.5 L1, i.e. half the pull (paper eq. 5), rounded.
     const int32_t half = (s + 1) / 2;
@@ -162,8 +161,8 @@ void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32
       width == kQuarterTurn ? from_start : (from_start * kQuarterTurn + width / 2) / width);
   // S * wave_q15 / 2^15 = 2 S * wave_q15 / 2^16.
   pull_um[sector] =
-      mulShift16(2 * boundaryPull_um(segment.tendons[sector], factor_q15), smoothedWaveQ15(phi));
-  pull_um[next] = mulShift16(2 * boundaryPull_um(segment.tendons[next], factor_q15),
+      mulShift16(2 * boundaryPull_um(segment.tendons[sector], factor_q16), smoothedWaveQ15(phi));
+  pull_um[next] = mulShift16(2 * boundaryPull_um(segment.tendons[next], factor_q16),
                              smoothedWaveQ15(static_cast<uint16_t>(kQuarterTurn - phi)));
 }
 
@@ -205,7 +204,8 @@ MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
       uint8_t j = shared ? i : 0;
       if (!shared) bend[k] = 0;
       for (; j <= i; ++j) {
-        const int32_t c = cosQ15(widen(static_cast<BinaryAngle>(pose.theta1[j] - beta)));
+        // cos in Q15 (from Q16) keeps theta2 * cos within 31 bits.
+        const int32_t c = (cosQ16(widen(static_cast<BinaryAngle>(pose.theta1[j] - beta))) + 1) >> 1;
         bend[k] += (theta2_q14[j] * c + 4096) >> 13;
       }
       out.pull_um[i][k] = mulShift16(bend[k], segment.tendons[k].offset_um);
@@ -267,7 +267,7 @@ void paperSegmentPulls(const SegmentConfig& segment, float theta1_rad, float the
 float paperBoundaryPull_mm(const SegmentConfig& segment, uint8_t tendon, float theta2_rad) {
   SegmentGeometry g;
   if (!segmentGeometry(segment, g) || tendon >= g.tendon_count) return 0.0f;
-  const int32_t factor = paperBoundaryFactorQ15(g, binaryFromRadians(theta2_rad));
+  const int32_t factor = paperBoundaryFactorQ16(g, binaryFromRadians(theta2_rad));
   return static_cast<float>(boundaryPull_um(g.tendons[tendon], factor)) * kMmPerUm;
 }
 

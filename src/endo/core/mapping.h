@@ -113,10 +113,10 @@ void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32
                        int32_t pull_um[kMaxTendons]);
 
 /**
- * Paper's boundary factor in Q15: gaps * 2 sin(theta2 / (2 gaps)), so that the full boundary
+ * Paper's boundary factor in Q16: gaps * 2 sin(theta2 / (2 gaps)), so that the full boundary
  * pull of a tendon at offset r is S = 2 r * factor (eq. 4 summed over the gaps).
  */
-int32_t paperBoundaryFactorQ15(const SegmentGeometry& segment, int32_t theta2);
+int32_t paperBoundaryFactorQ16(const SegmentGeometry& segment, int32_t theta2);
 
 /**
  * Paper's mapping for the whole robot in micrometres, with progressive compensation
