@@ -14,6 +14,9 @@ using test::RecordingBus;
 using test::ticksAt;
 
 const float kDeg = 0.0174532925f;
+// Servo positions are pulses in 1/16 us: 10.3 us per degree on ENDO's servos, so a read-back
+// angle is within half a step, 0.003 deg, of the commanded one.
+const float kPulseStep_deg = 0.004f;
 
 class ControllerTest : public ::testing::Test {
  protected:
@@ -48,9 +51,11 @@ TEST_F(ControllerTest, FirstMoveEnergisesAtRestThenMovesSlowly) {
   // Energised at the rest pose (every tendon servo at zero, gripper open) before moving.
   for (int ch = 0; ch < 13; ++ch) EXPECT_EQ(bus.ticks[ch], ticksAt(0.0f)) << ch;
   EXPECT_EQ(c.state(), MotionState::kMoving);
-  // Largest travel 180 deg (the pulled tendon of segment 0) at the start-up speed.
-  EXPECT_EQ(c.moveDuration(),
-            static_cast<uint32_t>(1.5f * 180.0f / kStartupSpeed_deg_per_s * 1000.0f) + 1);
+  // Largest travel 180 deg (the pulled tendon of segment 0) at the start-up speed; the
+  // degrees-per-pulse factor is rounded up, so the limit holds at the price of a millisecond.
+  const uint32_t nominal = static_cast<uint32_t>(1.5f * 180.0f / kStartupSpeed_deg_per_s * 1000.0f) + 1;
+  EXPECT_GE(c.moveDuration(), nominal);
+  EXPECT_LE(c.moveDuration(), nominal + 2);
   EXPECT_EQ(run(100, 100 + c.moveDuration()), Event::kArrived);
   EXPECT_EQ(c.state(), MotionState::kHolding);
 }
@@ -66,7 +71,8 @@ TEST_F(ControllerTest, PaperMappingBendsSegmentZeroAsComputedByHand) {
   const float expected[12] = {180, 90, 0, 90, 90, 45, 0, 45, 120, 60, 0, 60};
   for (uint8_t s = 0; s < 12; ++s) {
     EXPECT_NEAR(c.servoTarget_deg(s), expected[s], 0.01f) << "servo " << int(s);
-    EXPECT_EQ(bus.ticks[s], ticksAt(expected[s])) << "servo " << int(s);
+    // 120 deg is 373.50 ticks: a pulse 0.003 deg either side rounds either way.
+    EXPECT_NEAR(bus.ticks[s], ticksAt(expected[s]), expected[s] == 120 ? 1 : 0) << "servo " << int(s);
   }
   EXPECT_EQ(bus.ticks[0], 500);  // the v1.0 library's SERVOMAX at 180 deg
   EXPECT_EQ(bus.ticks[2], 120);  // and SERVOMIN at 0
@@ -152,7 +158,7 @@ TEST_F(ControllerTest, RejectedCommandsChangeNothing) {
   EXPECT_EQ(c.setPose(p, 10), Status::kOutOfRange);
   EXPECT_EQ(c.setSegment(3, 0.0f, 0.1f, 10), Status::kNoSuchSegment);
   EXPECT_EQ(c.state(), MotionState::kHolding);
-  EXPECT_EQ(c.servoTarget_deg(3), 20.0f);
+  EXPECT_NEAR(c.servoTarget_deg(3), 20.0f, kPulseStep_deg);
   run(10, 5000);
   EXPECT_EQ(bus.writes, writes);
 }
@@ -242,8 +248,9 @@ TEST_F(ControllerTest, CalibrationShiftsTheZeroAndRetimesTheOscillator) {
   RobotConfig robot = kEndoRobot;
   applyCalibration(c.calibration(), robot);
   const float pull = paperBoundaryPull_mm(robot.segments[0], 0, 45.0f * kDeg);
+  // A pose's angle is kept as a pulse (within 0.003 deg) and read back to 0.01 deg.
   EXPECT_NEAR(c.servoTarget_deg(0),
-              10.0f + pull / robot.segments[0].tendons[0].servo.pulley_radius_mm / kDeg, 1e-3f);
+              10.0f + pull / robot.segments[0].tendons[0].servo.pulley_radius_mm / kDeg, 0.0085f);
   cal.zero_deg[0] = 181.0f;
   EXPECT_EQ(c.setCalibration(cal, 0), Status::kOutOfRange);
   EXPECT_EQ(c.calibration().zero_deg[0], 10.0f);

@@ -59,7 +59,7 @@ TEST(Parser, NumbersAreStrictDecimals) {
   EXPECT_EQ(decimalValue(v), 0.1f);  // one rounding, same as the compiler's literal
   EXPECT_TRUE(parseNumber("-999999999", 10, v));
   EXPECT_EQ(v.mantissa, -999999999);
-  EXPECT_TRUE(parseNumber("0.000000001", 11, v));
+  EXPECT_TRUE(parseNumber(".000000001", 10, v));
   EXPECT_EQ(v.mantissa, 1);
   EXPECT_EQ(v.decimals, 9);
   for (const char* bad :

@@ -51,15 +51,16 @@ TEST(MotionPlanner, TheLimitHoldsOverTheWholeMove) {
                                  static_cast<float>(p.pulse(0, p.progress(t))));
     peak = std::max(peak, step / 16.0f * 1000.0f);  // deg/s
   }
-  // One unit of rounding per sample is 62.5 deg/s at 1 ms steps: compare over 10 ms windows.
-  float peak10 = 0.0f;
-  for (uint32_t t = 1000; t + 10 < 1000 + d; ++t) {
-    const float step = std::fabs(static_cast<float>(p.pulse(0, p.progress(t + 10))) -
+  // One unit of rounding per sample is 62.5 deg/s at 1 ms steps: compare over 100 ms
+  // windows, where it is 0.6 deg/s (and the smoothstep's curvature less than that).
+  float peak100 = 0.0f;
+  for (uint32_t t = 1000; t + 100 < 1000 + d; ++t) {
+    const float step = std::fabs(static_cast<float>(p.pulse(0, p.progress(t + 100))) -
                                  static_cast<float>(p.pulse(0, p.progress(t))));
-    peak10 = std::max(peak10, step / 16.0f * 100.0f);
+    peak100 = std::max(peak100, step / 16.0f * 10.0f);
   }
-  EXPECT_LE(peak10, 60.5f);
-  EXPECT_GT(peak10, 59.0f);
+  EXPECT_LE(peak100, 60.0f + 0.7f);
+  EXPECT_GT(peak100, 59.0f);
   EXPECT_LE(peak, 62.5f + 60.0f);
 }
 

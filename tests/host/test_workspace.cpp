@@ -119,8 +119,9 @@ TEST(Workspace, CsvHasOneRowPerSampleAndTheHeader) {
 TEST(Design, PulleysBomAndServoRanges) {
   const DesignReport report = computeDesign(endo());
   ASSERT_EQ(report.segments.size(), 3u);
-  EXPECT_NEAR(report.segments[0].pulley_radius_mm, 5.477410, 1e-4);
-  EXPECT_NEAR(report.segments[2].pulley_radius_mm, 16.432230, 1e-4);
+  // The pulls are whole micrometres (S = 17208 um): the radii follow them within 1 um.
+  EXPECT_NEAR(report.segments[0].pulley_radius_mm, 5.477410, 1e-3);
+  EXPECT_NEAR(report.segments[2].pulley_radius_mm, 16.432230, 1e-3);
   EXPECT_NEAR(report.segments[2].cumulative_pull_mm, 3 * 17.207791, 1e-3);
   EXPECT_NEAR(report.bom_total, 100.74, 1e-9);
   EXPECT_DOUBLE_EQ(report.segments[2].tendon_rest_length_mm, 150.0);

@@ -43,13 +43,19 @@ TEST(Telemetry, PoseFromPullsInvertsTheConstantCurvatureMapping) {
     endo::TendonPulls pulls{};
     ASSERT_EQ(endo::ccTendonPulls(robot, pose, pulls), endo::MappingStatus::kOk);
     const endo::Pose back = poseFromPulls(robot, pulls);
+    // The pulls are whole micrometres: +-1 um over a 5.5 mm offset is 2e-4 rad of bend, and
+    // the direction of a nearly straight segment (theta2 = 0.01 rad, 55 um of pull) is
+    // known to about 1e-2 rad only; the tip moves by less than 0.02 mm (a servo tick pulls
+    // 46 um on the smallest pulley).
     for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(back.theta2_rad[i], pose.theta2_rad[i], 1e-4) << i;
-      EXPECT_NEAR(std::remainder(back.theta1_rad[i] - pose.theta1_rad[i], 2 * M_PI), 0, 1e-3) << i;
+      EXPECT_NEAR(back.theta2_rad[i], pose.theta2_rad[i], 3e-4) << i;
+      if (pose.theta2_rad[i] >= 0.1f) {
+        EXPECT_NEAR(std::remainder(back.theta1_rad[i] - pose.theta1_rad[i], 2 * M_PI), 0, 1e-3) << i;
+      }
     }
     const Eigen::Vector3d a = endo::host::tipFrame(robot, pose).translation();
     const Eigen::Vector3d b = endo::host::tipFrame(robot, back).translation();
-    EXPECT_LT((a - b).norm(), 1e-3);
+    EXPECT_LT((a - b).norm(), 0.02);
   }
 }
 

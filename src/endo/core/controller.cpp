@@ -1,5 +1,6 @@
 #include "controller.h"
 
+#include <math.h>
 #include <string.h>
 
 #include "progmem.h"
@@ -109,7 +110,12 @@ void Controller::updateLines() {
 float Controller::pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const {
   ServoConfig servo;
   servoConfig(index, servo);
-  return pulseToServoAngle_deg(servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+  const float angle =
+      pulseToServoAngle_deg(servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+  // To 0.01 deg, the protocol's precision: a pulse step (1/16 us) is 0.006 deg on ENDO's
+  // servos, so an angle typed with two decimals comes back exactly as typed (a zero taken
+  // from it in calibration too), and one from a pose is off by at most 0.005 deg.
+  return floorf(angle * 100.0f + 0.5f) / 100.0f;
 }
 
 void Controller::placeAtRest() {

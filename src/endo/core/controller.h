@@ -198,9 +198,9 @@ class Controller {
   void servoConfig(uint8_t index, ServoConfig& out) const;
   /// The whole robot, calibrated (about 530 bytes: keep it on the stack briefly).
   void loadRobot(RobotConfig& out) const;
-  /// A servo's present commanded angle (interpolated during a move).
+  /// A servo's present commanded angle (interpolated during a move), to 0.01 deg.
   float servoAngle_deg(uint8_t index, uint32_t now_ms) const;
-  /// A servo's target angle.
+  /// A servo's target angle, to 0.01 deg (an angle typed with two decimals comes back exact).
   float servoTarget_deg(uint8_t index) const;
   /// A servo's present on-time ticks.
   uint16_t servoTicks(uint8_t index, uint32_t now_ms) const;
