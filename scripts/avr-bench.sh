@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Runs the PoseBenchmark firmware in simavr (atmega328p at 16 MHz), prints its report and
-# checks every "pose compute" figure against a cycle budget.
-# Usage: scripts/avr-bench.sh PoseBenchmark.elf MAX_CYCLES
+# Runs a benchmark or check sketch (firmware/bench, firmware/checks) in simavr (atmega328p at
+# 16 MHz), prints its report, fails unless it printed "done", and checks every "pose compute"
+# figure against a cycle budget (PoseBenchmark; the others print none).
+# Usage: scripts/avr-bench.sh SKETCH.elf MAX_CYCLES
 set -euo pipefail
 elf=$1 max_cycles=$2
 # The sketch ends by sleeping with interrupts off, which makes simavr exit; the timeout only

@@ -18,9 +18,9 @@ int32_t referenceMulShift16(int32_t a, int32_t b) {
 }
 
 TEST(FixedPoint, MulShift16IsTheRounded64BitProduct) {
-  const int32_t edges[] = {0,       1,        -1,      0x7FFF,      0x8000,    -0x8000,
-                           0xFFFF,  0x10000,  -0x10000, 0x7FFFFFFF, INT32_MIN, -0x7FFFFFFF,
-                           113034,  -113034,  102944,  12216795};
+  const int32_t edges[] = {0,      1,       -1,       0x7FFF,     0x8000,    -0x8000,
+                           0xFFFF, 0x10000, -0x10000, 0x7FFFFFFF, INT32_MIN, -0x7FFFFFFF,
+                           113034, -113034, 102944,   12216795};
   for (int32_t a : edges) {
     for (int32_t b : edges) EXPECT_EQ(mulShift16(a, b), referenceMulShift16(a, b)) << a << " " << b;
   }
@@ -33,8 +33,8 @@ TEST(FixedPoint, MulShift16IsTheRounded64BitProduct) {
     ASSERT_EQ(mulShift16(a, b), referenceMulShift16(a, b)) << a << " " << b;
   }
   // Rounds to nearest, halves up.
-  EXPECT_EQ(mulShift16(3, 0x8000), 2);   // 1.5 -> 2
-  EXPECT_EQ(mulShift16(-3, 0x8000), -1); // -1.5 -> -1
+  EXPECT_EQ(mulShift16(3, 0x8000), 2);    // 1.5 -> 2
+  EXPECT_EQ(mulShift16(-3, 0x8000), -1);  // -1.5 -> -1
 }
 
 TEST(FixedPoint, MulHigh16IsTheRoundedHighHalf) {
@@ -94,7 +94,8 @@ TEST(FixedPoint, DegreesAsTypedBecomeTheNearestBinaryAngle) {
     ASSERT_TRUE(binaryFromDegrees(mdeg, 3, got));
     // nearest of mdeg * 65536 / 360000, halves up
     const int64_t num = static_cast<int64_t>(mdeg) * 65536;
-    const int64_t expected = static_cast<int64_t>(std::floor((static_cast<double>(num) + 180000.0) / 360000.0));  // never a tie
+    const int64_t expected = static_cast<int64_t>(
+        std::floor((static_cast<double>(num) + 180000.0) / 360000.0));  // never a tie
     ASSERT_EQ(got, expected) << mdeg;
   }
   int32_t v = 0;

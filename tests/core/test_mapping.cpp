@@ -211,8 +211,10 @@ void referencePaperSegment(const SegmentConfig& segment, double theta1, double t
     if (from < 0) from += 2 * M_PI;
     if (from >= width) continue;
     const double phi = from / width * M_PI / 2;
-    pull[k] = 2 * segment.tendons[k].offset_mm * factor * std::atan(4 * std::cos(phi)) / std::atan(4.0);
-    pull[next] = 2 * segment.tendons[next].offset_mm * factor * std::atan(4 * std::sin(phi)) / std::atan(4.0);
+    pull[k] =
+        2 * segment.tendons[k].offset_mm * factor * std::atan(4 * std::cos(phi)) / std::atan(4.0);
+    pull[next] = 2 * segment.tendons[next].offset_mm * factor * std::atan(4 * std::sin(phi)) /
+                 std::atan(4.0);
     return;
   }
 }
@@ -232,7 +234,8 @@ TEST(PaperMapping, IntegerFormIsThePapersFormulasWithinFourMicrometres) {
   for (int n = 0; n < 20000; ++n) {
     const float theta1 = direction(rng);
     const float theta2 = bend(rng);
-    const double wrapped = std::fmod(std::fmod(static_cast<double>(theta1), M_PI / 2) + M_PI / 2, M_PI / 2);
+    const double wrapped =
+        std::fmod(std::fmod(static_cast<double>(theta1), M_PI / 2) + M_PI / 2, M_PI / 2);
     if (wrapped < 3e-4 || wrapped > M_PI / 2 - 3e-4) continue;
     float pull[kMaxTendons];
     double expected[kMaxTendons];

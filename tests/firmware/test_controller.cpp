@@ -53,7 +53,8 @@ TEST_F(ControllerTest, FirstMoveEnergisesAtRestThenMovesSlowly) {
   EXPECT_EQ(c.state(), MotionState::kMoving);
   // Largest travel 180 deg (the pulled tendon of segment 0) at the start-up speed; the
   // degrees-per-pulse factor is rounded up, so the limit holds at the price of a millisecond.
-  const uint32_t nominal = static_cast<uint32_t>(1.5f * 180.0f / kStartupSpeed_deg_per_s * 1000.0f) + 1;
+  const uint32_t nominal =
+      static_cast<uint32_t>(1.5f * 180.0f / kStartupSpeed_deg_per_s * 1000.0f) + 1;
   EXPECT_GE(c.moveDuration(), nominal);
   EXPECT_LE(c.moveDuration(), nominal + 2);
   EXPECT_EQ(run(100, 100 + c.moveDuration()), Event::kArrived);
@@ -72,7 +73,8 @@ TEST_F(ControllerTest, PaperMappingBendsSegmentZeroAsComputedByHand) {
   for (uint8_t s = 0; s < 12; ++s) {
     EXPECT_NEAR(c.servoTarget_deg(s), expected[s], 0.01f) << "servo " << int(s);
     // 120 deg is 373.50 ticks: a pulse 0.003 deg either side rounds either way.
-    EXPECT_NEAR(bus.ticks[s], ticksAt(expected[s]), expected[s] == 120 ? 1 : 0) << "servo " << int(s);
+    EXPECT_NEAR(bus.ticks[s], ticksAt(expected[s]), expected[s] == 120 ? 1 : 0)
+        << "servo " << int(s);
   }
   EXPECT_EQ(bus.ticks[0], 500);  // the v1.0 library's SERVOMAX at 180 deg
   EXPECT_EQ(bus.ticks[2], 120);  // and SERVOMIN at 0

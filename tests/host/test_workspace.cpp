@@ -64,7 +64,8 @@ TEST(Workspace, NothingBelowTheBasePlaneIsKept) {
   for (const WorkspaceSample& s : kept) {
     ASSERT_FALSE(s.below_base);
     ASSERT_GE(s.min_z_mm, -1e-9);
-    for (const Eigen::Vector3d& p : backbonePolyline(endo().core, s.pose, 16)) ASSERT_GE(p.z(), -1e-9);
+    for (const Eigen::Vector3d& p : backbonePolyline(endo().core, s.pose, 16))
+      ASSERT_GE(p.z(), -1e-9);
     ASSERT_LE(s.tip_mm.norm(), 150.0 + 1e-9);
   }
   // Hemispherical: symmetric in +-X and +-Y, above the base, within the spine's length.
@@ -85,7 +86,8 @@ TEST(Workspace, MappingDecidesServoCommandsNotTheCcTip) {
   EXPECT_NEAR((a.tip_mm - b.tip_mm).norm(), 0, 1e-12);
   bool differ = false;
   for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 4; ++k) differ |= std::fabs(a.servos.servo[i][k].angle_deg - b.servos.servo[i][k].angle_deg) > 0.1f;
+    for (int k = 0; k < 4; ++k)
+      differ |= std::fabs(a.servos.servo[i][k].angle_deg - b.servos.servo[i][k].angle_deg) > 0.1f;
   EXPECT_TRUE(differ);
 }
 

@@ -50,7 +50,8 @@ TEST(Telemetry, PoseFromPullsInvertsTheConstantCurvatureMapping) {
     for (int i = 0; i < 3; ++i) {
       EXPECT_NEAR(back.theta2_rad[i], pose.theta2_rad[i], 3e-4) << i;
       if (pose.theta2_rad[i] >= 0.1f) {
-        EXPECT_NEAR(std::remainder(back.theta1_rad[i] - pose.theta1_rad[i], 2 * M_PI), 0, 1e-3) << i;
+        EXPECT_NEAR(std::remainder(back.theta1_rad[i] - pose.theta1_rad[i], 2 * M_PI), 0, 1e-3)
+            << i;
       }
     }
     const Eigen::Vector3d a = endo::host::tipFrame(robot, pose).translation();

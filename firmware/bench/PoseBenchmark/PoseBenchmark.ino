@@ -6,9 +6,10 @@
 // validate, map, clamp, plan) plus the first update() with a bus that discards the writes,
 // i.e. the CPU cost of a pose; the controller's share of it; then the core's calls alone (both
 // mappings); and the deepest the stack went (free RAM painted with a pattern at start-up,
-// searched for the lowest overwritten byte), after booting with a valid calibration in EEPROM. I2C time is not included: a full pose is
-// 2 bursts, 56 bytes, about 1.3 ms at 400 kHz (the digital twin measures it on its bus).
-// Output: one line per figure, then the sketch sleeps with interrupts off (simavr exits).
+// searched for the lowest overwritten byte), after booting with a valid calibration in EEPROM. I2C
+// time is not included: a full pose is 2 bursts, 56 bytes, about 1.3 ms at 400 kHz (the digital
+// twin measures it on its bus). Output: one line per figure, then the sketch sleeps with interrupts
+// off (simavr exits).
 #include <EndoContinuum.h>
 #include <avr/interrupt.h>
 
@@ -34,9 +35,9 @@ class NullSink : public endo::TextSink {
 };
 
 const char kPoses[][28] PROGMEM = {
-    "pose 10 45 100 30 200 60",  "pose 0 90 90 45 180 30",   "pose 45 20 135 70 225 10",
-    "pose 300 60 30 60 120 80",  "pose 90 0 0 90 270 45",    "pose 12.5 33.3 80 5 359 89",
-    "pose 180 75 270 25 0 55",   "pose 225 40 315 80 45 35",
+    "pose 10 45 100 30 200 60", "pose 0 90 90 45 180 30",   "pose 45 20 135 70 225 10",
+    "pose 300 60 30 60 120 80", "pose 90 0 0 90 270 45",    "pose 12.5 33.3 80 5 359 89",
+    "pose 180 75 270 25 0 55",  "pose 225 40 315 80 45 35",
 };
 const uint8_t kPoseCount = sizeof kPoses / sizeof kPoses[0];
 char line_buffer[28];
@@ -99,7 +100,8 @@ void breakdown(endo::Mapping mapping) {
   endo::RobotGeometry geometry;
   endo::robotGeometry(robot, geometry);
   endo::ServoLine lines[12];
-  for (uint8_t s = 0; s < 12; ++s) lines[s] = endo::servoLine(robot.segments[s / 4].tendons[s % 4].servo);
+  for (uint8_t s = 0; s < 12; ++s)
+    lines[s] = endo::servoLine(robot.segments[s / 4].tendons[s % 4].servo);
   const int32_t ticks_per_q4 = endo::ticksPerPulseQ4_q32(robot.pca9685.oscillator_hz, 121);
   endo::Command cmd;
   uint32_t parse = 0, convert = 0, map = 0, servos = 0;

@@ -28,10 +28,10 @@ int32_t randomValue() {
   return (next() & 1) ? -static_cast<int32_t>(v) : static_cast<int32_t>(v);
 }
 
-const int32_t kEdges[] = {0,          1,           -1,          2,           -2,
-                          0x7FFF,     0x8000,      -0x8000,     0xFFFF,      0x10000,
-                          -0x10000,   0x7FFFFF,    0x1000000,   0x7FFFFFFFL, -0x7FFFFFFFL - 1,
-                          -0x7FFFFFFFL, 113034,     -113034,     102944,      12216795};
+const int32_t kEdges[] = {
+    0,      1,       -1,       2,        -2,        0x7FFF,      0x8000,           -0x8000,
+    0xFFFF, 0x10000, -0x10000, 0x7FFFFF, 0x1000000, 0x7FFFFFFFL, -0x7FFFFFFFL - 1, -0x7FFFFFFFL,
+    113034, -113034, 102944,   12216795};
 const uint8_t kEdgeCount = sizeof kEdges / sizeof kEdges[0];
 
 int32_t referenceMulShift16(int32_t a, int32_t b) {
@@ -60,7 +60,8 @@ void setup() {
   for (uint8_t i = 0; i < kEdgeCount; ++i) {
     for (uint8_t j = 0; j < kEdgeCount; ++j) {
       ++count;
-      if (endo::mulShift16(kEdges[i], kEdges[j]) != referenceMulShift16(kEdges[i], kEdges[j])) ++bad;
+      if (endo::mulShift16(kEdges[i], kEdges[j]) != referenceMulShift16(kEdges[i], kEdges[j]))
+        ++bad;
     }
   }
   for (uint16_t n = 0; n < 20000; ++n) {

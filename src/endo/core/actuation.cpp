@@ -11,11 +11,13 @@ const float kDegPerRad = 57.2957795130823f;
 }
 
 float pullToServoAngle_deg(const ServoConfig& servo, float pull_mm) {
-  return servo.zero_deg + static_cast<float>(servo.direction) * (pull_mm / servo.pulley_radius_mm) * kDegPerRad;
+  return servo.zero_deg +
+         static_cast<float>(servo.direction) * (pull_mm / servo.pulley_radius_mm) * kDegPerRad;
 }
 
 float servoAngleToPull_mm(const ServoConfig& servo, float angle_deg) {
-  return static_cast<float>(servo.direction) * (angle_deg - servo.zero_deg) / kDegPerRad * servo.pulley_radius_mm;
+  return static_cast<float>(servo.direction) * (angle_deg - servo.zero_deg) / kDegPerRad *
+         servo.pulley_radius_mm;
 }
 
 LimitFlag clampServoAngle(const ServoConfig& servo, float& angle_deg) {
@@ -35,17 +37,20 @@ LimitFlag clampServoAngle(const ServoConfig& servo, float& angle_deg) {
 }
 
 float servoAngleToPulse_us(const ServoConfig& servo, float angle_deg) {
-  const float span_us = static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
+  const float span_us =
+      static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
   return static_cast<float>(servo.min_pulse_us) + angle_deg / servo.range_deg * span_us;
 }
 
 float pulseToServoAngle_deg(const ServoConfig& servo, float pulse_us) {
-  const float span_us = static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
+  const float span_us =
+      static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
   return (pulse_us - static_cast<float>(servo.min_pulse_us)) / span_us * servo.range_deg;
 }
 
 uint8_t pca9685Prescale(uint32_t oscillator_hz, float frame_hz) {
-  const float exact = static_cast<float>(oscillator_hz) / (static_cast<float>(kPca9685TicksPerFrame) * frame_hz);
+  const float exact =
+      static_cast<float>(oscillator_hz) / (static_cast<float>(kPca9685TicksPerFrame) * frame_hz);
   const float prescale = floorf(exact + 0.5f) - 1.0f;
   if (prescale < 3.0f) return 3;
   if (prescale > 255.0f) return 255;
@@ -60,7 +65,8 @@ float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale) {
 int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale) {
   // One tick is (prescale + 1) oscillator periods; 2^32 / 16e6 = 268.435456. At most
   // 27e6 * 268.4 / 4 = 1.8e9 (prescale 3, the chip's least): it fits in 31 bits.
-  const float q32 = static_cast<float>(oscillator_hz) * 268.435456f / (static_cast<float>(prescale) + 1.0f);
+  const float q32 =
+      static_cast<float>(oscillator_hz) * 268.435456f / (static_cast<float>(prescale) + 1.0f);
   return static_cast<int32_t>(q32 + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
 }
 
@@ -80,9 +86,13 @@ uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) 
   // Up to 4 ms (every servo pulse) through the pose path's integer steps, so that a raw pulse
   // and a pose that reach the same pulse give the same ticks; longer on-times (not servos)
   // directly.
-  if (pulse_us < 4095.0f) return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
-  const float ticks = pulse_us * static_cast<float>(oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
-  return ticks >= 4095.0f ? 4095 : static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  if (pulse_us < 4095.0f)
+    return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
+  const float ticks =
+      pulse_us * static_cast<float>(oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
+  return ticks >= 4095.0f
+             ? 4095
+             : static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
 }
 
 float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale) {
@@ -105,13 +115,15 @@ float ticksToServoAngle_deg(const ServoConfig& servo, const Pca9685Config& pca, 
 
 ServoLine servoLine(const ServoConfig& servo) {
   ServoLine line;
-  const float span_us = static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
+  const float span_us =
+      static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
   const float us_per_deg = span_us / servo.range_deg;
   // pulse = min_pulse + (zero + direction * pull / radius * 180 / pi) * us_per_deg
   const float q4_per_um = static_cast<float>(servo.direction) * us_per_deg * kDegPerRad /
                           (servo.pulley_radius_mm * 1000.0f) * static_cast<float>(kPulseQ4PerUs);
   const float slope = q4_per_um * 65536.0f;
-  line.pulse_q4_per_um_q16 = static_cast<int32_t>(slope >= 0.0f ? slope + 0.5f : slope - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  line.pulse_q4_per_um_q16 = static_cast<int32_t>(
+      slope >= 0.0f ? slope + 0.5f : slope - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
   line.zero_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.zero_deg));
   line.min_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.min_angle_deg));
   line.max_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.max_angle_deg));
@@ -125,7 +137,8 @@ ServoLine servoLine(const ServoConfig& servo) {
 }
 
 uint16_t pullToPulseQ4(const ServoLine& line, int32_t pull_um, uint8_t& limit) {
-  const int32_t pulse = static_cast<int32_t>(line.zero_pulse_q4) + mulShift16(pull_um, line.pulse_q4_per_um_q16);
+  const int32_t pulse =
+      static_cast<int32_t>(line.zero_pulse_q4) + mulShift16(pull_um, line.pulse_q4_per_um_q16);
   // The pulse rises with the angle unless the servo's pulse range is reversed.
   const bool rising = line.max_pulse_q4 >= line.min_pulse_q4;
   const int32_t low = rising ? line.min_pulse_q4 : line.max_pulse_q4;
@@ -153,7 +166,8 @@ uint8_t pullsToServoTargets(const RobotConfig& robot, const TendonPulls& pulls, 
       ServoTarget& target = out.servo[i][k];
       // Back to the integer micrometres the mapping computed (exact for |pull| < 16 m).
       const float um = pulls.pull_mm[i][k] * 1000.0f;
-      const int32_t pull_um = static_cast<int32_t>(um >= 0.0f ? um + 0.5f : um - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      const int32_t pull_um = static_cast<int32_t>(
+          um >= 0.0f ? um + 0.5f : um - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
       target.pulse_q4 = pullToPulseQ4(servoLine(servo), pull_um, target.limit);
       if (target.limit != kWithinLimits) ++clamped;
       target.ticks = pulseQ4ToTicks(target.pulse_q4, ticks_per_q4);

@@ -75,12 +75,12 @@ uint16_t pulseQ4(float pulse_us);
  * pulse = zero_pulse + pull * slope, and the pulses of its angle limits.
  */
 struct ServoLine {
-  int32_t pulse_q4_per_um_q16;  ///< slope, direction included (1/16 us per um, Q16)
-  uint16_t zero_pulse_q4;       ///< pulse at zero_deg (tendon just taut)
-  uint16_t min_pulse_q4;        ///< pulse at min_angle_deg
-  uint16_t max_pulse_q4;        ///< pulse at max_angle_deg
+  int32_t pulse_q4_per_um_q16;    ///< slope, direction included (1/16 us per um, Q16)
+  uint16_t zero_pulse_q4;         ///< pulse at zero_deg (tendon just taut)
+  uint16_t min_pulse_q4;          ///< pulse at min_angle_deg
+  uint16_t max_pulse_q4;          ///< pulse at max_angle_deg
   uint16_t deg_per_pulse_q4_q20;  ///< servo degrees per 1/16 us, Q20, rounded up (speed limits)
-  uint8_t channel;              ///< PCA9685 output
+  uint8_t channel;                ///< PCA9685 output
 };
 
 /// A servo's line (float arithmetic: once per calibration, not per pose).
@@ -97,10 +97,10 @@ float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale);
 
 /// One servo's command: where it goes and whether a limit changed it.
 struct ServoTarget {
-  float angle_deg;   ///< clamped servo angle (of the pulse below)
-  uint16_t pulse_q4; ///< pulse in 1/16 us
-  uint16_t ticks;    ///< PCA9685 on-time for that pulse
-  uint8_t limit;     ///< LimitFlag
+  float angle_deg;    ///< clamped servo angle (of the pulse below)
+  uint16_t pulse_q4;  ///< pulse in 1/16 us
+  uint16_t ticks;     ///< PCA9685 on-time for that pulse
+  uint8_t limit;      ///< LimitFlag
 };
 
 /// The whole robot's servo commands, indexed like the tendons.

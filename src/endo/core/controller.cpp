@@ -110,8 +110,8 @@ void Controller::updateLines() {
 float Controller::pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const {
   ServoConfig servo;
   servoConfig(index, servo);
-  const float angle =
-      pulseToServoAngle_deg(servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+  const float angle = pulseToServoAngle_deg(
+      servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
   // To 0.01 deg, the protocol's precision: a pulse step (1/16 us) is 0.006 deg on ENDO's
   // servos, so an angle typed with two decimals comes back exactly as typed (a zero taken
   // from it in calibration too), and one from a pose is off by at most 0.005 deg.
@@ -195,8 +195,8 @@ void Controller::startMove(uint32_t now_ms) {
         static_cast<uint32_t>(planner_.travel(s)) * lines_[s].deg_per_pulse_q4_q20;
     if (travel_q20 > largest_q20) largest_q20 = travel_q20;
   }
-  const uint32_t d = moveDuration_ms(static_cast<float>(largest_q20) * (1.0f / 1048576.0f), speed,
-                                     duration_ms_);
+  const uint32_t d =
+      moveDuration_ms(static_cast<float>(largest_q20) * (1.0f / 1048576.0f), speed, duration_ms_);
   planner_.start(now_ms, d);
   state_ = d > 0 ? MotionState::kMoving : MotionState::kHolding;
   write_pending_ = true;

@@ -14,13 +14,16 @@ const float kMaxOffset_mm = 65.535f;
 // The tendon after k going counter-clockwise, and the one before (no division: a modulo by a
 // variable costs about 100 cycles on the AVR).
 uint8_t nextTendon(uint8_t k, uint8_t n) { return static_cast<uint8_t>(k + 1 == n ? 0 : k + 1); }
-uint8_t previousTendon(uint8_t k, uint8_t n) { return static_cast<uint8_t>(k == 0 ? n - 1 : k - 1); }
+uint8_t previousTendon(uint8_t k, uint8_t n) {
+  return static_cast<uint8_t>(k == 0 ? n - 1 : k - 1);
+}
 
 // Width of the sector from tendon k to tendon k+1 going counter-clockwise (the last wraps to
 // the first), in binary-angle units: 1..65536.
 uint32_t sectorWidth(const SegmentGeometry& segment, uint8_t k) {
   const uint8_t next = nextTendon(k, segment.tendon_count);
-  const uint16_t width = static_cast<uint16_t>(segment.tendons[next].angle - segment.tendons[k].angle);
+  const uint16_t width =
+      static_cast<uint16_t>(segment.tendons[next].angle - segment.tendons[k].angle);
   return width == 0 ? 65536UL : width;
 }
 
@@ -85,8 +88,10 @@ MappingStatus robotGeometry(const RobotConfig& robot, RobotGeometry& out) {
       if (!(tendon.offset_mm > 0.0f && tendon.offset_mm <= kMaxOffset_mm)) {
         return MappingStatus::kBadGeometry;
       }
-      g.tendons[k].angle = static_cast<BinaryAngle>(binaryFromRadians(wrapAngle_rad(tendon.angle_rad)));
-      g.tendons[k].offset_um = static_cast<uint16_t>(tendon.offset_mm * 1000.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      g.tendons[k].angle =
+          static_cast<BinaryAngle>(binaryFromRadians(wrapAngle_rad(tendon.angle_rad)));
+      g.tendons[k].offset_um = static_cast<uint16_t>(tendon.offset_mm * 1000.0f +
+                                                     0.5f);  // NOLINT(bugprone-incorrect-roundings)
     }
   }
   return MappingStatus::kOk;
@@ -185,8 +190,7 @@ MappingStatus paperTendonPulls(const RobotGeometry& robot, const FixedPose& pose
   return MappingStatus::kOk;
 }
 
-MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
-                            TendonPullsUm& out) {
+MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose, TendonPullsUm& out) {
   // theta2 in radians * 2^14 (|theta2| <= pi fits in 16 bits, times a Q15 cosine in 32).
   int32_t theta2_q14[kMaxSegments];
   for (uint8_t j = 0; j < robot.segment_count; ++j) {
@@ -200,7 +204,8 @@ MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
     const SegmentGeometry* previous = i > 0 ? &robot.segments[i - 1] : 0;
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
       const BinaryAngle beta = segment.tendons[k].angle;
-      const bool shared = previous != 0 && k < previous->tendon_count && previous->tendons[k].angle == beta;
+      const bool shared =
+          previous != 0 && k < previous->tendon_count && previous->tendons[k].angle == beta;
       uint8_t j = shared ? i : 0;
       if (!shared) bend[k] = 0;
       for (; j <= i; ++j) {
@@ -238,7 +243,7 @@ MappingStatus toMillimetres(MappingStatus status, uint8_t segment_count, const T
 
 // One segment as a one-segment robot geometry (pulls of a segment on its own).
 bool segmentGeometry(const SegmentConfig& segment, SegmentGeometry& out) {
-  RobotConfig robot;
+  RobotConfig robot = RobotConfig();
   robot.segment_count = 1;
   robot.segments[0] = segment;
   RobotGeometry geometry;

@@ -51,10 +51,10 @@ enum class Mapping : uint8_t {
 /// Result of a mapping call.
 enum class MappingStatus : uint8_t {
   kOk = 0,
-  kBadSegmentCount,     ///< segment_count outside 1..kMaxSegments
-  kBadTendonCount,      ///< a segment has fewer than 3 or more than kMaxTendons tendons
-  kUnequalTendonCounts, ///< paper mapping: every segment needs the same tendon layout
-  kBadGeometry          ///< a tendon offset outside (0, 65.5] mm or a bend beyond pi
+  kBadSegmentCount,      ///< segment_count outside 1..kMaxSegments
+  kBadTendonCount,       ///< a segment has fewer than 3 or more than kMaxTendons tendons
+  kUnequalTendonCounts,  ///< paper mapping: every segment needs the same tendon layout
+  kBadGeometry           ///< a tendon offset outside (0, 65.5] mm or a bend beyond pi
 };
 
 /// Human-readable name of a mapping ("paper", "cc").
@@ -64,16 +64,16 @@ const char* mappingName(Mapping mapping);
 
 /// A tendon as the integer mappings see it.
 struct TendonGeometry {
-  BinaryAngle angle;  ///< angle about the spine axis
-  uint16_t offset_um; ///< radial distance from the spine axis
+  BinaryAngle angle;   ///< angle about the spine axis
+  uint16_t offset_um;  ///< radial distance from the spine axis
 };
 
 /// A segment as the integer mappings see it.
 struct SegmentGeometry {
-  uint8_t gap_count;     ///< gaps that bend (one below each disc)
-  int32_t half_gap_reciprocal_q24;  ///< 2^24 / (2 gap_count), rounded
-  uint8_t tendon_count;  ///< tendons ending at this segment
-  BinaryAngle max_bend;  ///< largest theta2 (max_bend_rad)
+  uint8_t gap_count;                    ///< gaps that bend (one below each disc)
+  int32_t half_gap_reciprocal_q24;      ///< 2^24 / (2 gap_count), rounded
+  uint8_t tendon_count;                 ///< tendons ending at this segment
+  BinaryAngle max_bend;                 ///< largest theta2 (max_bend_rad)
   TendonGeometry tendons[kMaxTendons];  ///< sorted by angle, increasing
 };
 
@@ -129,8 +129,7 @@ MappingStatus paperTendonPulls(const RobotGeometry& robot, const FixedPose& pose
  * Constant-curvature mapping in micrometres: tendon k of segment i shortens by
  * sum_{j<=i} r_k theta2_j cos(theta1_j - beta_k).
  */
-MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
-                            TendonPullsUm& out);
+MappingStatus ccTendonPulls(const RobotGeometry& robot, const FixedPose& pose, TendonPullsUm& out);
 
 /// Dispatches to the paper or the constant-curvature mapping.
 MappingStatus tendonPulls(Mapping mapping, const RobotGeometry& robot, const FixedPose& pose,

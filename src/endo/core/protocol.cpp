@@ -466,7 +466,8 @@ bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, Fixe
   }
   int32_t t1;
   int32_t t2;
-  if (!binaryFromDegrees(cmd.fields[field].number.mantissa, cmd.fields[field].number.decimals, t1) ||
+  if (!binaryFromDegrees(cmd.fields[field].number.mantissa, cmd.fields[field].number.decimals,
+                         t1) ||
       t1 < -65536L || t1 > 65536L) {
     failRange(static_cast<uint8_t>(field + 1));
     return false;
