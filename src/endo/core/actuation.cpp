@@ -67,7 +67,7 @@ int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale) {
   // 27e6 * 268.4 / 4 = 1.8e9 (prescale 3, the chip's least): it fits in 31 bits.
   const float q32 =
       static_cast<float>(oscillator_hz) * 268.435456f / (static_cast<float>(prescale) + 1.0f);
-  return static_cast<int32_t>(q32 + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  return roundToInt(q32);
 }
 
 uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32) {
@@ -79,7 +79,7 @@ uint16_t pulseQ4(float pulse_us) {
   const float q4 = pulse_us * static_cast<float>(kPulseQ4PerUs);
   if (!(q4 > 0.0f)) return 0;  // NaN too
   if (q4 >= 65535.0f) return 65535;
-  return static_cast<uint16_t>(q4 + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  return static_cast<uint16_t>(roundToInt(q4));
 }
 
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) {
@@ -90,9 +90,7 @@ uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) 
     return pulseQ4ToTicks(pulseQ4(pulse_us), ticksPerPulseQ4_q32(oscillator_hz, prescale));
   const float ticks =
       pulse_us * static_cast<float>(oscillator_hz) / (1e6f * (static_cast<float>(prescale) + 1.0f));
-  return ticks >= 4095.0f
-             ? 4095
-             : static_cast<uint16_t>(ticks + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  return ticks >= 4095.0f ? 4095 : static_cast<uint16_t>(roundToInt(ticks));
 }
 
 float ticksToPulse_us(uint16_t ticks, uint32_t oscillator_hz, uint8_t prescale) {
@@ -122,8 +120,7 @@ ServoLine servoLine(const ServoConfig& servo) {
   const float q4_per_um = static_cast<float>(servo.direction) * us_per_deg * kDegPerRad /
                           (servo.pulley_radius_mm * 1000.0f) * static_cast<float>(kPulseQ4PerUs);
   const float slope = q4_per_um * 65536.0f;
-  line.pulse_q4_per_um_q16 = static_cast<int32_t>(
-      slope >= 0.0f ? slope + 0.5f : slope - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  line.pulse_q4_per_um_q16 = roundToInt(slope);
   line.zero_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.zero_deg));
   line.min_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.min_angle_deg));
   line.max_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.max_angle_deg));
@@ -165,9 +162,7 @@ uint8_t pullsToServoTargets(const RobotConfig& robot, const TendonPulls& pulls, 
       const ServoConfig& servo = segment.tendons[k].servo;
       ServoTarget& target = out.servo[i][k];
       // Back to the integer micrometres the mapping computed (exact for |pull| < 16 m).
-      const float um = pulls.pull_mm[i][k] * 1000.0f;
-      const int32_t pull_um = static_cast<int32_t>(
-          um >= 0.0f ? um + 0.5f : um - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      const int32_t pull_um = roundToInt(pulls.pull_mm[i][k] * 1000.0f);
       target.pulse_q4 = pullToPulseQ4(servoLine(servo), pull_um, target.limit);
       if (target.limit != kWithinLimits) ++clamped;
       target.ticks = pulseQ4ToTicks(target.pulse_q4, ticks_per_q4);

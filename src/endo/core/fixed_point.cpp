@@ -217,12 +217,13 @@ ENDO_NOINLINE uint16_t mulHigh16(uint16_t a, uint32_t b) {
   return static_cast<uint16_t>((mid + 0x8000UL) >> 16);
 }
 
-int32_t binaryFromRadians(float angle_rad) {
-  const float units = angle_rad * kBinaryPerRad;
-  // Round half away from zero; the cast truncates towards zero.
-  return static_cast<int32_t>(
-      units >= 0.0f ? units + 0.5f : units - 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+int32_t roundToInt(float x) {
+  // The cast truncates towards zero, so adding half of the sign rounds halves away from it.
+  // NOLINTNEXTLINE(bugprone-incorrect-roundings): intended, and no lroundf call on the AVR.
+  return static_cast<int32_t>(x >= 0.0f ? x + 0.5f : x - 0.5f);
 }
+
+int32_t binaryFromRadians(float angle_rad) { return roundToInt(angle_rad * kBinaryPerRad); }
 
 bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out) {
   // To millidegrees first: exact for up to three decimals, rounded beyond.

@@ -42,6 +42,9 @@ const int32_t kOneQ16 = 65536;
 /// BinaryAngle units per radian (65536 / 2 pi).
 const float kBinaryPerRad = 10430.3783505f;
 
+/// x rounded to the nearest integer, halves away from zero (|x| < 2^31).
+int32_t roundToInt(float x);
+
 /**
  * Rounds an angle in radians to binary-angle units, without wrapping: |angle_rad| up to
  * 32768 turns. A pose's theta1 wraps (cast the result to BinaryAngle); theta2 does not.

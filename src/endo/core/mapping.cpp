@@ -90,8 +90,7 @@ MappingStatus robotGeometry(const RobotConfig& robot, RobotGeometry& out) {
       }
       g.tendons[k].angle =
           static_cast<BinaryAngle>(binaryFromRadians(wrapAngle_rad(tendon.angle_rad)));
-      g.tendons[k].offset_um = static_cast<uint16_t>(tendon.offset_mm * 1000.0f +
-                                                     0.5f);  // NOLINT(bugprone-incorrect-roundings)
+      g.tendons[k].offset_um = static_cast<uint16_t>(roundToInt(tendon.offset_mm * 1000.0f));
     }
   }
   return MappingStatus::kOk;

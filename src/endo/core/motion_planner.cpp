@@ -60,7 +60,7 @@ uint32_t MotionPlanner::progress(uint32_t now_ms) const {
   if (elapsed >= duration_ms_) return kProgressDone;
   if (elapsed == 0) return 0;  // the first write of a move: no float work
   const float s = smoothstep(static_cast<float>(elapsed) / static_cast<float>(duration_ms_));
-  return static_cast<uint32_t>(s * 65536.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings)
+  return static_cast<uint32_t>(roundToInt(s * 65536.0f));
 }
 
 bool MotionPlanner::moving(uint32_t now_ms) const {
