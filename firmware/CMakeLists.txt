@@ -41,6 +41,11 @@ if(ENDO_AVR_CHECKS)
     add_test(NAME avr_build_PoseBenchmark COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${bench_out}
       ${CMAKE_CURRENT_SOURCE_DIR}/bench/PoseBenchmark/PoseBenchmark.ino)
     set_tests_properties(avr_build_PoseBenchmark PROPERTIES LABELS avr FIXTURES_SETUP avr_PoseBenchmark)
+    # The benchmark is meant to run on a real Uno too: it must fit beside the bootloader.
+    add_test(NAME avr_fits_uno_PoseBenchmark
+      COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-budget.sh ${bench_out}/PoseBenchmark.elf 32256 1536)
+    set_tests_properties(avr_fits_uno_PoseBenchmark PROPERTIES LABELS "avr;budget"
+      FIXTURES_REQUIRED avr_PoseBenchmark)
     if(ENDO_SIMAVR)
       # The real SerialControl image boots in simavr: no crash, its start-up lines, in order
       # of importance (no board on the simulated bus, erased EEPROM).

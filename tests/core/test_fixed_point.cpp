@@ -107,6 +107,13 @@ TEST(FixedPoint, DegreesAsTypedBecomeTheNearestBinaryAngle) {
   EXPECT_EQ(v, 2276);
   ASSERT_TRUE(binaryFromDegrees(450001, 4, v));  // 45.0001 deg: more decimals are rounded
   EXPECT_EQ(v, 8192);
+  ASSERT_TRUE(binaryFromDegrees(12345678, 5, v));  // 123.45678 deg -> 123.457 -> 22475.4
+  EXPECT_EQ(v, 22475);
+  ASSERT_TRUE(binaryFromDegrees(-999999999, 9, v));  // -0.999999999 deg -> -1.000
+  EXPECT_EQ(v, -182);
+  ASSERT_TRUE(binaryFromDegrees(10000, 1, v));  // 1000.0 deg: the limit itself
+  EXPECT_FALSE(binaryFromDegrees(10001, 1, v));
+  EXPECT_FALSE(binaryFromDegrees(100001, 2, v));
   EXPECT_FALSE(binaryFromDegrees(1001, 0, v));  // beyond 1000 degrees
   EXPECT_FALSE(binaryFromDegrees(-999999999, 0, v));
   EXPECT_NEAR(degreesFromBinary(16384), 90.0f, 1e-6);

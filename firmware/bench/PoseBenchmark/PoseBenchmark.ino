@@ -81,18 +81,23 @@ void report(const __FlashStringHelper* what, uint32_t cycles) {
   Serial.println(F(" us at 16 MHz"));
 }
 
-// The pose of a parsed "pose T1 T2 T1 T2 T1 T2" line (degrees -> radians).
-endo::Pose poseOf(const endo::Command& cmd) {
-  endo::Pose pose = endo::straightPose();
+// The pose of a parsed "pose T1 T2 T1 T2 T1 T2" line, degrees to binary angles as the
+// protocol converts them (integers only).
+endo::FixedPose fixedPoseOf(const endo::Command& cmd) {
+  endo::FixedPose pose = endo::FixedPose();
   for (uint8_t s = 0; s < 3; ++s) {
-    pose.theta1_rad[s] = endo::decimalValue(cmd.fields[2 * s].number) * 0.0174532925f;
-    pose.theta2_rad[s] = endo::decimalValue(cmd.fields[2 * s + 1].number) * 0.0174532925f;
+    int32_t theta1 = 0;
+    const endo::Decimal& t1 = cmd.fields[2 * s].number;
+    const endo::Decimal& t2 = cmd.fields[2 * s + 1].number;
+    endo::binaryFromDegrees(t1.mantissa, t1.decimals, theta1);
+    endo::binaryFromDegrees(t2.mantissa, t2.decimals, pose.theta2[s]);
+    pose.theta1[s] = static_cast<endo::BinaryAngle>(theta1);
   }
   return pose;
 }
 
 // Cycles of the pieces of a pose, straight through the integer core (no protocol, no
-// planner): parse, the pose to binary angles, the mapping, and pull -> pulse -> ticks for the
+// planner): parse, degrees to binary angles, the mapping, and pull -> pulse -> ticks for the
 // twelve tendon servos, as the controller runs them.
 void breakdown(endo::Mapping mapping) {
   endo::RobotConfig robot;
@@ -110,9 +115,8 @@ void breakdown(endo::Mapping mapping) {
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
     parse += stopTimer();
-    const endo::Pose pose = poseOf(cmd);
     startTimer();
-    const endo::FixedPose fixed = endo::fixedPose(pose);
+    const endo::FixedPose fixed = fixedPoseOf(cmd);
     convert += stopTimer();
     endo::TendonPullsUm pulls;
     startTimer();
@@ -129,7 +133,7 @@ void breakdown(endo::Mapping mapping) {
     keep = static_cast<uint16_t>(keep + ticks);
   }
   report(F("  parse"), parse / kPoseCount);
-  report(F("  fixedPose"), convert / kPoseCount);
+  report(F("  degrees to binary angles"), convert / kPoseCount);
   report(F("  tendonPulls"), map / kPoseCount);
   report(F("  12 x pullToPulseQ4 + pulseQ4ToTicks"), servos / kPoseCount);
 }
@@ -157,7 +161,7 @@ __attribute__((noinline)) void controllerBreakdown(endo::Controller& controller,
   for (uint8_t i = 0; i < kPoseCount; ++i) {
     const char* line = poseLine(i);
     endo::parseCommand(line, static_cast<uint8_t>(strlen(line)), cmd);
-    const endo::Pose pose = poseOf(cmd);
+    const endo::FixedPose pose = fixedPoseOf(cmd);
     startTimer();
     controller.setPose(pose, now);
     set += stopTimer();

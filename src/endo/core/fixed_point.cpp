@@ -226,24 +226,42 @@ int32_t roundToInt(float x) {
 int32_t binaryFromRadians(float angle_rad) { return roundToInt(angle_rad * kBinaryPerRad); }
 
 bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out) {
-  // To millidegrees first: exact for up to three decimals, rounded beyond.
+  // To millidegrees first: exact for up to three decimals (one product), rounded beyond.
   const int32_t kLimit_mdeg = 1000000;
   int32_t mdeg = mantissa;
   if (decimals > 3) {
     int32_t divisor = 1;
     for (uint8_t k = 3; k < decimals; ++k) divisor *= 10;
     mdeg = (mdeg >= 0 ? mdeg + divisor / 2 : mdeg - divisor / 2) / divisor;
-  }
-  for (uint8_t k = decimals; k < 3; ++k) {
-    if (mdeg > kLimit_mdeg || mdeg < -kLimit_mdeg) return false;
-    mdeg *= 10;
+  } else {
+    // 10^(3 - decimals), and the largest mantissa that stays within 1000 deg at that scale.
+    int32_t scale = 1;
+    int32_t limit = kLimit_mdeg;
+    switch (decimals) {
+      case 0:
+        scale = 1000;
+        limit = 1000;
+        break;
+      case 1:
+        scale = 100;
+        limit = 10000;
+        break;
+      case 2:
+        scale = 10;
+        limit = 100000;
+        break;
+      default:
+        break;
+    }
+    if (mdeg > limit || mdeg < -limit) return false;
+    mdeg *= scale;
   }
   if (mdeg > kLimit_mdeg || mdeg < -kLimit_mdeg) return false;
   // units = mdeg * 65536 / 360000 = mdeg * 1024 / 5625. A product with the rounded factor
-  // 12216795 / 2^26 comes within 0.005 of it; the remainder then settles the rounding exactly
-  // (5625 is odd: never a tie), with no division.
-  const int32_t kUnitsPerMdegQ26 = 12216795;
-  int32_t units = (mulShift16(mdeg, kUnitsPerMdegQ26) + 512) >> 10;
+  // 3054199 / 2^24 comes within 0.02 of it (shifts by whole bytes: cheap on the AVR); the
+  // remainder then settles the rounding exactly (5625 is odd: never a tie), with no division.
+  const int32_t kUnitsPerMdegQ24 = 3054199;
+  int32_t units = (mulShift16(mdeg, kUnitsPerMdegQ24) + 128) >> 8;
   const int32_t remainder = mdeg * 1024 - units * 5625;
   if (remainder > 2812) ++units;
   if (remainder < -2812) --units;
