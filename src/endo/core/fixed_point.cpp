@@ -234,24 +234,19 @@ bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out) {
     for (uint8_t k = 3; k < decimals; ++k) divisor *= 10;
     mdeg = (mdeg >= 0 ? mdeg + divisor / 2 : mdeg - divisor / 2) / divisor;
   } else {
-    // 10^(3 - decimals), and the largest mantissa that stays within 1000 deg at that scale.
+    // 10^(3 - decimals), and the largest mantissa that stays within 1000 deg at that scale
+    // (if-else, not a switch: avr-gcc turns a switch of constants into a table in RAM).
     int32_t scale = 1;
     int32_t limit = kLimit_mdeg;
-    switch (decimals) {
-      case 0:
-        scale = 1000;
-        limit = 1000;
-        break;
-      case 1:
-        scale = 100;
-        limit = 10000;
-        break;
-      case 2:
-        scale = 10;
-        limit = 100000;
-        break;
-      default:
-        break;
+    if (decimals == 0) {
+      scale = 1000;
+      limit = 1000;
+    } else if (decimals == 1) {
+      scale = 100;
+      limit = 10000;
+    } else if (decimals == 2) {
+      scale = 10;
+      limit = 100000;
     }
     if (mdeg > limit || mdeg < -limit) return false;
     mdeg *= scale;
