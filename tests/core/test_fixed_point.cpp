@@ -76,15 +76,15 @@ TEST(FixedPoint, SineTableIsTheSineWithinThirtyFiveMillionths) {
 TEST(FixedPoint, SmoothedWaveIsThePapersWithinSevenHundredThousandths) {
   const double atan4 = std::atan(4.0);
   double worst = 0.0;
-  for (uint32_t q = 0; q <= kQuarterTurn; ++q) {
-    const double phi = kPi / 2.0 * q / kQuarterTurn;
+  for (uint32_t q = 0; q <= kWaveQuarter; ++q) {
+    const double phi = kPi / 2.0 * q / kWaveQuarter;
     const double exact = std::atan(4.0 * std::cos(phi)) / atan4;
-    worst = std::max(worst, std::fabs(smoothedWaveQ15(static_cast<uint16_t>(q)) / 32768.0 - exact));
+    worst = std::max(worst, std::fabs(smoothedWaveQ15(q) / 32768.0 - exact));
   }
   EXPECT_LE(worst, 7e-5);
   RecordProperty("largest_difference", std::to_string(worst));
   EXPECT_EQ(smoothedWaveQ15(0), 32768);         // 1 on the start boundary
-  EXPECT_EQ(smoothedWaveQ15(kQuarterTurn), 0);  // 0 on the end boundary
+  EXPECT_EQ(smoothedWaveQ15(kWaveQuarter), 0);  // 0 on the end boundary
 }
 
 TEST(FixedPoint, DegreesAsTypedBecomeTheNearestBinaryAngle) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "endo/core/mapping.h"
 #include "endo/core/pulley.h"
@@ -249,6 +250,71 @@ TEST(PaperMapping, IntegerFormIsThePapersFormulasWithinFourMicrometres) {
   }
   EXPECT_GT(compared, 19000);
   RecordProperty("largest_difference_um", std::to_string(worst * 1000.0));
+}
+
+TEST(PaperMapping, IntegerFormHoldsForOtherLayouts) {
+  // Variants users build: 3 tendons at 120 deg, 5 uneven ones, one long gap or eight short
+  // ones, larger offsets and bends. The bound, per tendon of offset r:
+  // - 1 um: the pulls are whole micrometres;
+  // - 2 r (2 gaps 8e-6 + 5e-5): theta2's rounding to a binary angle (4.8e-5 rad), and the sine
+  //   table's absolute rounding (7.6e-6), which the boundary factor multiplies by 2 gaps;
+  // - 3e-4 S (S the tendon's full boundary pull): theta1's and the tendon angles' roundings
+  //   times the wave's slope, and the wave table.
+  struct Layout {
+    uint8_t discs;
+    std::vector<float> angles_deg;
+    std::vector<float> offsets_mm;
+    float max_bend_deg;
+  };
+  const std::vector<Layout> layouts = {
+      {5, {0, 120, 240}, {6, 6, 6}, 90},
+      {1, {10, 80, 150, 220, 290}, {4, 5, 6, 7, 8}, 180},
+      {8, {45, 135, 225, 315}, {12, 12, 12, 12}, 120},
+  };
+  std::mt19937 rng(5);
+  for (const Layout& layout : layouts) {
+    SegmentConfig segment = test::endoLikeRobot().segments[0];
+    segment.disc_count = layout.discs;
+    segment.tendon_count = static_cast<uint8_t>(layout.angles_deg.size());
+    segment.max_bend_rad = layout.max_bend_deg * kDeg;
+    for (size_t k = 0; k < layout.angles_deg.size(); ++k) {
+      segment.tendons[k].angle_rad = layout.angles_deg[k] * kDeg;
+      segment.tendons[k].offset_mm = layout.offsets_mm[k];
+    }
+    std::uniform_real_distribution<float> direction(-6.28f, 6.28f);
+    std::uniform_real_distribution<float> bend(0.0f, segment.max_bend_rad);
+    double worst_fraction = 0.0;
+    int compared = 0;
+    for (int n = 0; n < 5000; ++n) {
+      const float theta1 = direction(rng);
+      const float theta2 = bend(rng);
+      bool near_boundary = false;
+      for (float a : layout.angles_deg) {
+        const double d = std::remainder(static_cast<double>(theta1) - a * kDeg, 2 * M_PI);
+        near_boundary = near_boundary || std::fabs(d) < 3e-4;
+      }
+      if (near_boundary) continue;
+      float pull[kMaxTendons];
+      double expected[kMaxTendons];
+      paperSegmentPulls(segment, theta1, theta2, pull);
+      referencePaperSegment(segment, theta1, theta2, expected);
+      for (int k = 0; k < segment.tendon_count; ++k) {
+        const double s = 2.0 * segment.tendons[k].offset_mm * layout.discs * 2.0 *
+                         std::sin(theta2 / (2.0 * layout.discs));
+        const double r = segment.tendons[k].offset_mm;
+        const double floor_mm = kUm + 2 * r * (2 * layout.discs * 8e-6 + 5e-5);
+        const double difference = std::fabs(pull[k] - expected[k]);
+        if (s > 1.0) worst_fraction = std::max(worst_fraction, (difference - floor_mm) / s);
+        ASSERT_NEAR(pull[k], expected[k], floor_mm + 3e-4 * s)
+            << int(segment.tendon_count) << " tendons, theta1 " << theta1 << " theta2 " << theta2
+            << " tendon " << k;
+      }
+      ++compared;
+    }
+    EXPECT_GT(compared, 4900);
+    RecordProperty("largest_fraction_" + std::to_string(segment.tendon_count),
+                   std::to_string(worst_fraction));
+  }
 }
 
 TEST(CcMapping, ContinuousInTheta1) {

@@ -291,11 +291,11 @@ int32_t sinQ16(BinaryAngle32 angle) {
   return quadrant & 2 ? -value : value;
 }
 
-int32_t smoothedWaveQ15(uint16_t phi_quarter) {
-  if (phi_quarter >= kQuarterTurn) return 0;
-  // 256 steps of 64; the fraction scaled to 16 bits.
-  return interpolate(kWave, static_cast<uint16_t>(phi_quarter >> 6),
-                     static_cast<uint16_t>((phi_quarter & 63u) << 10));
+int32_t smoothedWaveQ15(uint32_t phi) {
+  if (phi >= kWaveQuarter) return 0;
+  // 256 steps of 256: the step is the high byte, the fraction the low one scaled to 16 bits.
+  const uint16_t p = static_cast<uint16_t>(phi);
+  return interpolate(kWave, static_cast<uint16_t>(p >> 8), static_cast<uint16_t>(p << 8));
 }
 
 }  // namespace endo

@@ -72,12 +72,15 @@ inline int32_t cosQ16(BinaryAngle32 angle) { return sinQ16(angle + 0x40000000UL)
 /// BinaryAngle widened to BinaryAngle32.
 inline BinaryAngle32 widen(BinaryAngle angle) { return static_cast<BinaryAngle32>(angle) << 16; }
 
+/// A quarter turn in the smoothed wave's phi units.
+const uint32_t kWaveQuarter = 65536UL;
+
 /**
  * The paper's smoothed square wave atan(4 cos phi) / atan(4) in Q15, for phi in
- * [0, pi / 2] given in 1/16384ths of a quarter turn (0..16384); from a 257-entry table.
- * It is 32768 (1.0) at phi = 0 and 0 at pi / 2.
+ * [0, pi / 2] given in 1/65536ths of a quarter turn (0..kWaveQuarter); from a 257-entry
+ * table. It is 32768 (1.0) at phi = 0 and 0 at pi / 2.
  */
-int32_t smoothedWaveQ15(uint16_t phi_quarter);
+int32_t smoothedWaveQ15(uint32_t phi);
 
 /// (a * b) / 2^16 rounded to nearest (halves up); exact whenever the result fits in 32 bits.
 int32_t mulShift16(int32_t a, int32_t b);

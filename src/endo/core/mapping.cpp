@@ -160,14 +160,15 @@ void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32
   }
 
   // Between boundaries: the two tendons bounding the sector, smoothed square wave, with
-  // phi = offset in the sector scaled to a quarter turn (no division for quarter sectors).
-  const uint16_t phi = static_cast<uint16_t>(
-      width == kQuarterTurn ? from_start : (from_start * kQuarterTurn + width / 2) / width);
+  // phi = offset in the sector scaled to a quarter turn, in 1/65536 of it: exact for quarter
+  // sectors (no division), and a quarter of a binary-angle unit for the others.
+  const uint32_t phi =
+      width == kQuarterTurn ? from_start << 2 : ((from_start << 16) + width / 2) / width;
   // S * wave_q15 / 2^15 = 2 S * wave_q15 / 2^16.
   pull_um[sector] =
       mulShift16(2 * boundaryPull_um(segment.tendons[sector], factor_q16), smoothedWaveQ15(phi));
   pull_um[next] = mulShift16(2 * boundaryPull_um(segment.tendons[next], factor_q16),
-                             smoothedWaveQ15(static_cast<uint16_t>(kQuarterTurn - phi)));
+                             smoothedWaveQ15(kWaveQuarter - phi));
 }
 
 MappingStatus paperTendonPulls(const RobotGeometry& robot, const FixedPose& pose,
