@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "progmem.h"
+
 namespace endo {
 
 namespace {
@@ -120,8 +122,10 @@ int32_t paperBoundaryFactorQ16(const SegmentGeometry& segment, int32_t theta2) {
   return 2 * static_cast<int32_t>(segment.gap_count) * sinQ16(half_gap_angle);
 }
 
-void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1, int32_t theta2,
-                       int32_t pull_um[kMaxTendons]) {
+// Out of line: inlined into the controller's pose path it took 352 bytes more flash on the AVR
+// (measured; the cycles are the same).
+ENDO_NOINLINE void paperSegmentPulls(const SegmentGeometry& segment, BinaryAngle theta1,
+                                     int32_t theta2, int32_t pull_um[kMaxTendons]) {
   const uint8_t n = segment.tendon_count;
   for (uint8_t k = 0; k < n; ++k) pull_um[k] = 0;
   if (theta2 < 0) {
