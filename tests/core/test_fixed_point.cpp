@@ -64,7 +64,7 @@ TEST(FixedPoint, SineTableIsTheSineWithinThirtyFiveMillionths) {
   RecordProperty("largest_difference", std::to_string(worst));
   // Exact on the quarter turns, where the mappings' boundary cases live.
   EXPECT_EQ(sinQ16(0), 0);
-  EXPECT_EQ(sinQ16(0x40000000UL), 65536);
+  EXPECT_EQ(sinQ16(0x40000000UL), kOneQ16);
   EXPECT_EQ(sinQ16(0x80000000UL), 0);
   EXPECT_EQ(sinQ16(0xC0000000UL), -65536);
   EXPECT_EQ(cosQ16(0), 65536);
@@ -83,7 +83,7 @@ TEST(FixedPoint, SmoothedWaveIsThePapersWithinSevenHundredThousandths) {
   }
   EXPECT_LE(worst, 7e-5);
   RecordProperty("largest_difference", std::to_string(worst));
-  EXPECT_EQ(smoothedWaveQ15(0), 32768);         // 1 on the start boundary
+  EXPECT_EQ(smoothedWaveQ15(0), kOneQ15);       // 1 on the start boundary
   EXPECT_EQ(smoothedWaveQ15(kWaveQuarter), 0);  // 0 on the end boundary
 }
 
