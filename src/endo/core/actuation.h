@@ -6,8 +6,8 @@
  * LimitFlag: a command is never silently taken past a servo's configured range.
  *
  * The pose path runs in integers (fixed_point.h): a ServoLine, computed once per calibration,
- * turns a pull in micrometres into a pulse in 1/16 us with one 64-bit product, and a Q32
- * factor turns that pulse into ticks. The float functions below are for the edges (raw
+ * turns a pull in micrometres into a pulse in 1/16 us with one product (mulShift16), and a
+ * Q32 factor turns that pulse into ticks. The float functions below are for the edges (raw
  * servo commands, read-back, the host's design tools); where they give ticks they go through
  * the same integer steps, so the board and the host agree tick for tick.
  */

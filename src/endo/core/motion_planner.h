@@ -8,8 +8,9 @@
  * a straight line in servo space and every servo arrives together.
  *
  * The peak speed of smoothstep is 1.5 times the mean, so a move whose largest servo travel is
- * d degrees lasts at least 1.5 d / v_max: no servo ever exceeds the speed limit. An optional
- * duration makes the move slower, never faster.
+ * d degrees lasts at least 1.5 d / v_max (moveDuration_ms; the controller turns each servo's
+ * travel in pulses into degrees): no servo ever exceeds the speed limit. An optional duration
+ * makes the move slower, never faster.
  *
  * Time is passed in (milliseconds, as from millis()); nothing here waits. Wrap-around of the
  * 32-bit millisecond counter (49.7 days) is handled by unsigned subtraction.
