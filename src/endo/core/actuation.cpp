@@ -85,6 +85,15 @@ uint16_t pulseQ4(float pulse_us) {
   return static_cast<uint16_t>(roundToInt(q4));
 }
 
+uint16_t servoAngleToPulseQ4(const ServoConfig& servo, float angle_deg) {
+  return pulseQ4(servoAngleToPulse_us(servo, angle_deg));
+}
+
+float pulseQ4ToServoAngle_deg(const ServoConfig& servo, uint16_t pulse_q4) {
+  return pulseToServoAngle_deg(servo,
+                               static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+}
+
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale) {
   // Up to 4 ms (every servo pulse) through the pose path's integer steps, so that a raw pulse
   // and a pose that reach the same pulse give the same ticks; longer on-times (not servos)
@@ -124,9 +133,9 @@ ServoLine servoLine(const ServoConfig& servo) {
                           (servo.pulley_radius_mm * 1000.0f) * static_cast<float>(kPulseQ4PerUs);
   const float slope = q4_per_um * 65536.0f;
   line.pulse_q4_per_um_q16 = roundToInt(slope);
-  line.zero_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.zero_deg));
-  line.min_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.min_angle_deg));
-  line.max_pulse_q4 = pulseQ4(servoAngleToPulse_us(servo, servo.max_angle_deg));
+  line.zero_pulse_q4 = servoAngleToPulseQ4(servo, servo.zero_deg);
+  line.min_pulse_q4 = servoAngleToPulseQ4(servo, servo.min_angle_deg);
+  line.max_pulse_q4 = servoAngleToPulseQ4(servo, servo.max_angle_deg);
   // Rounded up, so a speed limit computed with it holds.
   float per_q4 = servo.range_deg / (span_us < 0.0f ? -span_us : span_us) /
                  static_cast<float>(kPulseQ4PerUs) * 1048576.0f;
@@ -169,8 +178,7 @@ uint8_t pullsToServoTargets(const RobotConfig& robot, const TendonPulls& pulls, 
       target.pulse_q4 = pullToPulseQ4(servoLine(servo), pull_um, target.limit);
       if (target.limit != kWithinLimits) ++clamped;
       target.ticks = pulseQ4ToTicks(target.pulse_q4, ticks_per_q4);
-      target.angle_deg = pulseToServoAngle_deg(
-          servo, static_cast<float>(target.pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+      target.angle_deg = pulseQ4ToServoAngle_deg(servo, target.pulse_q4);
     }
   }
   out.clamped_count = clamped;

@@ -70,6 +70,12 @@ uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32);
 /// A pulse width in 1/16 us, rounded, clamped to 0..65535.
 uint16_t pulseQ4(float pulse_us);
 
+/// The pulse in 1/16 us for a servo angle (servoAngleToPulse_us, rounded); no clamping.
+uint16_t servoAngleToPulseQ4(const ServoConfig& servo, float angle_deg);
+
+/// The servo angle of a pulse in 1/16 us (inverse of servoAngleToPulseQ4 up to its rounding).
+float pulseQ4ToServoAngle_deg(const ServoConfig& servo, uint16_t pulse_q4);
+
 /**
  * One servo's line from tendon pull to pulse, in integers, for one calibration:
  * pulse = zero_pulse + pull * slope, and the pulses of its angle limits.

@@ -110,8 +110,7 @@ void Controller::updateLines() {
 float Controller::pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const {
   ServoConfig servo;
   servoConfig(index, servo);
-  const float angle = pulseToServoAngle_deg(
-      servo, static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));
+  const float angle = pulseQ4ToServoAngle_deg(servo, pulse_q4);
   // To 0.01 deg, the protocol's precision: a pulse step (1/16 us) is 0.006 deg on ENDO's
   // servos, so an angle typed with two decimals comes back exactly as typed (a zero taken
   // from it in calibration too), and one from a pose is off by at most 0.005 deg.
@@ -124,10 +123,9 @@ void Controller::placeAtRest() {
 }
 
 bool Controller::servoIndex(uint8_t channel, uint8_t& index) const {
+  // The lines keep each servo's channel: no ServoConfig copied from flash per servo.
   for (uint8_t s = 0; s < servo_count_; ++s) {
-    ServoConfig servo;
-    servoConfig(s, servo);
-    if (servo.channel == channel) {
+    if (lines_[s].channel == channel) {
       index = s;
       return true;
     }
@@ -283,7 +281,7 @@ Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_
   servoConfig(s, servo);
   if (!within(angle_deg, servo.min_angle_deg, servo.max_angle_deg)) return Status::kOutOfRange;
   beginMove(now_ms);
-  planner_.setTarget(s, pulseQ4(servoAngleToPulse_us(servo, angle_deg)));
+  planner_.setTarget(s, servoAngleToPulseQ4(servo, angle_deg));
   if (s < calibration_.servo_count) pose_known_ = false;
   last_clamped_ = 0;  // a raw command is refused, never clamped
   startMove(now_ms);

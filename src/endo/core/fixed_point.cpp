@@ -54,13 +54,10 @@ int32_t readTable(const uint16_t* table_P, uint16_t i) {
 #endif
 }
 
-// Linear interpolation between entries i and i + 1 at fraction f / 65536.
-int32_t interpolate(const uint16_t* table_P, uint16_t i, uint16_t f) {
-  const int32_t a = readTable(table_P, i);
-  if (f == 0) return a;
-  // |b - a| <= 607: a 16 x 16-bit product.
-  const int16_t rise = static_cast<int16_t>(readTable(table_P, static_cast<uint16_t>(i + 1)) - a);
-  return a + ((static_cast<int32_t>(rise) * f + 32768) >> 16);
+// a + (b - a) f / 65536, rounded. Neighbouring entries of either table differ by at most 805,
+// so the product is 16 x 16 bits.
+int32_t lerp(int32_t a, int32_t b, uint16_t f) {
+  return a + ((static_cast<int32_t>(static_cast<int16_t>(b - a)) * f + 32768) >> 16);
 }
 }  // namespace
 
@@ -97,7 +94,7 @@ ENDO_NOINLINE int32_t mulShift16(int32_t a, int32_t b) {
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
   // The unsigned 64-bit product's bytes 2..5 from the 8 x 8-bit products that reach them,
   // plus 2^15 for the rounding, then the two's-complement corrections of the C form below.
-  // tests/firmware/avr/FixedPointCheck compares it with the 64-bit formula on the chip.
+  // firmware/checks/FixedPointCheck compares it with the 64-bit formula on the chip.
   int32_t result;
   uint8_t byte1;
   uint8_t zero;
@@ -283,10 +280,9 @@ int32_t sinQ16(BinaryAngle32 angle) {
   if (i < 128) {
     value = readTable(kSinQuarter, i);
     if (f != 0) {
-      const int32_t next =
-          i == 127 ? kOneQ16 : readTable(kSinQuarter, static_cast<uint16_t>(i + 1));
-      // |next - value| <= 805: a 16 x 16-bit product.
-      value += (static_cast<int32_t>(static_cast<int16_t>(next - value)) * f + 32768) >> 16;
+      // The step past the table's end is sin(pi / 2) = 1.
+      value =
+          lerp(value, i == 127 ? kOneQ16 : readTable(kSinQuarter, static_cast<uint16_t>(i + 1)), f);
     }
   }
   return quadrant & 2 ? -value : value;
@@ -295,8 +291,10 @@ int32_t sinQ16(BinaryAngle32 angle) {
 int32_t smoothedWaveQ15(uint32_t phi) {
   if (phi >= kWaveQuarter) return 0;
   // 256 steps of 256: the step is the high byte, the fraction the low one scaled to 16 bits.
-  const uint16_t p = static_cast<uint16_t>(phi);
-  return interpolate(kWave, static_cast<uint16_t>(p >> 8), static_cast<uint16_t>(p << 8));
+  const uint16_t i = static_cast<uint16_t>(phi) >> 8;
+  const uint16_t f = static_cast<uint16_t>(static_cast<uint16_t>(phi) << 8);
+  const int32_t a = readTable(kWave, i);
+  return f == 0 ? a : lerp(a, readTable(kWave, static_cast<uint16_t>(i + 1)), f);
 }
 
 }  // namespace endo
