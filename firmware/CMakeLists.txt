@@ -49,11 +49,14 @@ if(ENDO_AVR_CHECKS)
     if(ENDO_SIMAVR)
       # The real SerialControl image boots in simavr: no crash, its start-up lines, in order
       # of importance (no board on the simulated bus, erased EEPROM).
+      # The version the banner names is the library's (library.properties).
+      file(STRINGS ${PROJECT_SOURCE_DIR}/library.properties ENDO_LIBRARY_VERSION REGEX "^version=")
+      string(REPLACE "version=" "" ENDO_LIBRARY_VERSION "${ENDO_LIBRARY_VERSION}")
       add_test(NAME avr_boot_SerialControl COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-boot.sh
         ${CMAKE_CURRENT_BINARY_DIR}/avr/SerialControl/SerialControl.elf 3
         "warning: PCA9685 not found"
         "warning: calibration absent: using the robot file's defaults"
-        "info: endo-fw 1.0.0 ready, relaxed; type help")
+        "info: endo-fw ${ENDO_LIBRARY_VERSION} ready, relaxed; type help")
       set_tests_properties(avr_boot_SerialControl PROPERTIES LABELS avr FIXTURES_REQUIRED avr_SerialControl)
       # Hard limit: a full pose is computed within one 20 ms servo frame (320000 cycles).
       add_test(NAME avr_pose_within_frame COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-bench.sh
@@ -71,7 +74,7 @@ if(ENDO_AVR_CHECKS)
         ${check_out}/FixedPointCheck.elf 0)
       set_tests_properties(avr_fixed_point_check PROPERTIES LABELS avr
         FIXTURES_REQUIRED avr_FixedPointCheck TIMEOUT 120
-        PASS_REGULAR_EXPRESSION "mulShift16 mismatches: 0 of [1-9][0-9]*.*mulHigh16 mismatches: 0 of [1-9]"
+        PASS_REGULAR_EXPRESSION "mulShift16 mismatches: 0 of [1-9][0-9]*.*mulHigh16 mismatches: 0 of [1-9][0-9]*.*smoothstepQ16 mismatches: 0 of 65537.*ticksPerPulseQ4_q32 mismatches: 0 of [1-9]"
         FAIL_REGULAR_EXPRESSION "mismatches: [1-9]")
     endif()
     # Unit costs of soft float on the ATmega328P (docs/firmware.md, "Budgets"): kept building.

@@ -25,8 +25,8 @@ void prompt() {
 }
 
 void jog(float delta_deg) {
-  endo::ServoConfig config;
-  robot.controller().servoConfig(servo, config);
+  endo::BoardServo config;
+  robot.controller().boardServo(servo, config);
   const float target = robot.controller().servoTarget_deg(servo) + delta_deg;
   if (robot.controller().setServoAngle(config.channel, target, millis()) != endo::Status::kOk) {
     Serial.println(F("limit reached"));
@@ -37,10 +37,8 @@ void jog(float delta_deg) {
 void setup() {
   Serial.begin(115200);
   if (!robot.begin()) Serial.println(F("PCA9685 not found: check wiring and address"));
-  endo::RobotConfig config;
-  robot.controller().loadRobot(config);
   endo::Calibration stored;
-  const endo::CalibrationStatus status = endo::loadCalibration(eeprom, 0, config, stored);
+  const endo::CalibrationStatus status = robot.controller().readCalibration(eeprom, 0, stored);
   if (status == endo::CalibrationStatus::kOk) {
     robot.controller().setCalibration(stored, millis());
     Serial.println(F("starting from the calibration in EEPROM"));
@@ -57,22 +55,30 @@ void loop() {
   const char key = static_cast<char>(Serial.read());
   endo::Calibration c = robot.controller().calibration();
   switch (key) {
-    case '+': jog(1.0f); break;
-    case '-': jog(-1.0f); break;
-    case ']': jog(5.0f); break;
-    case '[': jog(-5.0f); break;
+    case '+':
+      jog(1.0f);
+      break;
+    case '-':
+      jog(-1.0f);
+      break;
+    case ']':
+      jog(5.0f);
+      break;
+    case '[':
+      jog(-5.0f);
+      break;
     case 'r':
       c.direction[servo] = static_cast<int8_t>(-c.direction[servo]);
       robot.controller().setCalibration(c, millis());
       Serial.println(c.direction[servo] > 0 ? F("direction +1") : F("direction -1"));
       break;
     case 'z':
-      c.zero_deg[servo] = robot.controller().servoTarget_deg(servo);
+      c.zero_cdeg[servo] = static_cast<uint16_t>(robot.controller().servoTarget_cdeg(servo));
       robot.controller().setCalibration(c, millis());
       Serial.print(F("zero of servo "));
       Serial.print(servo);
       Serial.print(F(" = "));
-      Serial.println(c.zero_deg[servo], 1);
+      Serial.println(c.zero_cdeg[servo] / 100.0f, 2);
       if (++servo >= robot.controller().tendonServoCount()) servo = 0;
       jog(0.0f);
       break;
@@ -81,6 +87,7 @@ void loop() {
       robot.relax();
       Serial.println(F("saved to EEPROM; relaxed"));
       break;
-    default: break;  // line endings and other keys
+    default:
+      break;  // line endings and other keys
   }
 }

@@ -35,10 +35,8 @@ float lowestZ_mm(const float* theta1, const float* theta2) {
   float r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   float p[3] = {0, 0, 0};
   float lowest = 0.0f;
-  endo::RobotConfig robot_config;
-  robot.controller().loadRobot(robot_config);
   for (uint8_t i = 0; i < robot.controller().segmentCount(); ++i) {
-    const float length = endo::segmentLength_mm(robot_config.segments[i]);
+    const float length = static_cast<float>(robot.controller().segmentLength_um(i)) / 1000.0f;
     const float c1 = cosf(theta1[i]), s1 = sinf(theta1[i]);
     for (uint8_t q = 1; q <= 4; ++q) {
       const float a = theta2[i] * static_cast<float>(q) / 4.0f;
@@ -61,7 +59,8 @@ float lowestZ_mm(const float* theta1, const float* theta2) {
                            {-c1 * s2, -s1 * s2, c2}};
     float n[3][3];
     for (uint8_t a = 0; a < 3; ++a) {
-      for (uint8_t b = 0; b < 3; ++b) n[a][b] = r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b];
+      for (uint8_t b = 0; b < 3; ++b)
+        n[a][b] = r[a][0] * m[0][b] + r[a][1] * m[1][b] + r[a][2] * m[2][b];
     }
     memcpy(r, n, sizeof r);
   }

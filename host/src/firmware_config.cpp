@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "endo/core/board_config.h"
+
 namespace endo::host {
 
 namespace {
@@ -20,6 +22,13 @@ std::string f(float value) {
 }
 
 std::string u(unsigned value) { return std::to_string(value); }
+
+std::string si(int value) { return std::to_string(value); }
+
+// A 32-bit constant that is a long on the AVR (where int has 16 bits) as on the host.
+std::string l(long value) { return std::to_string(value) + "L"; }
+
+std::string ul(unsigned long value) { return std::to_string(value) + "UL"; }
 
 std::string hex2(unsigned value) {
   char buf[8];
@@ -69,6 +78,16 @@ std::string firmwareConfigHeader(const RobotDescription& robot,
     }
   }
 
+  BoardConfig board;
+  const MappingStatus converted = boardConfig(c, board);
+  if (converted != MappingStatus::kOk) {
+    throw DescriptionError(
+        where +
+        ": the board cannot hold this robot in its units (servo angles within "
+        "+-327 deg, ranges up to 360 deg, pulses up to 4095 us, a gripper within "
+        "its range, tendon offsets up to 65.5 mm)");
+  }
+
   const std::string source = options.source_name.empty()
                                  ? std::filesystem::path(robot.source_path).filename().string()
                                  : options.source_name;
@@ -80,8 +99,8 @@ std::string firmwareConfigHeader(const RobotDescription& robot,
        "(servo\n"
     << "// angles), us (pulses), Hz.\n"
     << "#ifndef " << options.guard << "\n#define " << options.guard << "\n\n"
-    << "#include \"endo/core/mapping.h\"\n#include \"endo/core/progmem.h\"\n#include "
-       "\"endo/core/robot_config.h\"\n\n"
+    << "#include \"endo/core/board_config.h\"\n#include \"endo/core/mapping.h\"\n#include "
+       "\"endo/core/progmem.h\"\n#include \"endo/core/robot_config.h\"\n\n"
     << "#if ENDO_MAX_SEGMENTS < " << u(c.segment_count)
     << "\n#error \"this robot needs ENDO_MAX_SEGMENTS >= " << u(c.segment_count) << "\"\n#endif\n"
     << "#if ENDO_MAX_TENDONS < " << u(max_tendons)
@@ -122,6 +141,50 @@ std::string firmwareConfigHeader(const RobotDescription& robot,
     << "    {" << (g.channel == kNoChannel ? std::string("endo::kNoChannel") : u(g.channel)) << ", "
     << u(g.min_pulse_us) << ", " << u(g.max_pulse_us) << ", " << f(g.range_deg) << ", "
     << f(g.open_deg) << ", " << f(g.closed_deg) << "},\n"
+    << "};\n\n";
+  const RobotGeometry& geometry = board.geometry;
+  o << "/// The same robot in the board's integer units (endo/core/board_config.h), computed from\n"
+    << "/// the values above by endo::boardConfig(): what the controller runs on, without float.\n"
+    << "const endo::BoardConfig " << options.board_variable << " ENDO_PROGMEM = {\n"
+    << "    // geometry: segment_count, then per segment {gap_count, half_gap_reciprocal_q24,\n"
+    << "    //   tendon_count, max_bend, {{angle, offset_um}, ...}}; angles in 1/65536 turn\n"
+    << "    {" << u(geometry.segment_count) << ",\n"
+    << "     {\n";
+  for (unsigned s = 0; s < geometry.segment_count; ++s) {
+    const SegmentGeometry& g = geometry.segments[s];
+    o << "         {" << u(g.gap_count) << ", " << l(g.half_gap_reciprocal_q24) << ", "
+      << u(g.tendon_count) << ", " << u(g.max_bend) << ", {";
+    for (unsigned k = 0; k < g.tendon_count; ++k) {
+      o << (k ? ", " : "") << "{" << u(g.tendons[k].angle) << ", " << u(g.tendons[k].offset_um)
+        << "}";
+    }
+    o << "}},\n";
+  }
+  o << "     }},\n"
+    << "    // segment_length_um\n"
+    << "    {";
+  for (unsigned s = 0; s < geometry.segment_count; ++s) {
+    o << (s ? ", " : "") << ul(board.segment_length_um[s]);
+  }
+  o << "},\n"
+    << "    " << u(board.tendon_servo_count) << ",  // tendon_servo_count\n"
+    << "    " << u(board.servo_count) << ",  // servo_count (the gripper last)\n"
+    << "    // servos: {pulse_q4_per_um_q16, min_pulse_us, max_pulse_us, range_cdeg, zero_cdeg,\n"
+    << "    //   min_cdeg, max_cdeg, deg_per_pulse_q4_q20, channel, direction}\n"
+    << "    {\n";
+  for (unsigned s = 0; s < board.servo_count; ++s) {
+    const BoardServo& v = board.servos[s];
+    o << "        {" << l(v.pulse_q4_per_um_q16) << ", " << u(v.min_pulse_us) << ", "
+      << u(v.max_pulse_us) << ", " << u(v.range_cdeg) << ", " << u(v.zero_cdeg) << ", "
+      << u(v.min_cdeg) << ", " << u(v.max_cdeg) << ", " << u(v.deg_per_pulse_q4_q20) << ", "
+      << u(v.channel) << ", " << si(v.direction) << "},\n";
+  }
+  o << "    },\n"
+    << "    " << u(board.gripper_open_cdeg) << ", " << u(board.gripper_closed_cdeg)
+    << ",  // gripper_open_cdeg, gripper_closed_cdeg\n"
+    << "    // PCA9685: i2c_address, oscillator_hz, frame_centihz; servo_speed_cdeg_per_s\n"
+    << "    " << hex2(board.i2c_address) << ", " << ul(board.oscillator_hz) << ", "
+    << ul(board.frame_centihz) << ", " << ul(board.servo_speed_cdeg_per_s) << ",\n"
     << "};\n\n"
     << "/// The robot file's default tendon mapping.\n"
     << "const endo::Mapping " << options.mapping_variable << " = "

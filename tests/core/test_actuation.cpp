@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "endo/core/actuation.h"
+#include "endo/core/board_config.h"
+#include "endo/core/calibration.h"
 #include "endo/core/mapping.h"
 #include "endo_like_robot.hpp"
 
@@ -22,6 +24,33 @@ TEST(Pca9685, PrescaleHandComputed) {
   EXPECT_NEAR(pca9685FramePeriod_us(25000000, 121), 19988.48f, 0.01f);
 }
 
+TEST(Pca9685, IntegerPrescaleIsTheRoundedFormula) {
+  // The board's integer form against the formula in double, for every oscillator the
+  // calibration accepts (1 kHz steps) and the frame rates servos and LEDs use.
+  for (uint32_t centihz : {5000u, 6000u, 4999u, 33000u, 100000u}) {
+    for (uint32_t osc = kMinOscillator_hz; osc <= kMaxOscillator_hz; osc += 1000) {
+      const double exact = std::floor(osc / (4096.0 * centihz / 100.0) + 0.5) - 1.0;
+      const int expected = exact < 3 ? 3 : (exact > 255 ? 255 : static_cast<int>(exact));
+      ASSERT_EQ(pca9685Prescale_centihz(osc, centihz), expected) << osc << " " << centihz;
+    }
+  }
+  EXPECT_EQ(pca9685Prescale_centihz(25000000, 0), 255);
+  EXPECT_EQ(pca9685Prescale_centihz(25000000, 300000), 3);
+}
+
+TEST(Pca9685, TickFactorIsExactlyRounded) {
+  // osc / (16e6 (prescale + 1)) * 2^32, rounded: the long division against 64-bit arithmetic.
+  for (uint32_t prescale = 3; prescale <= 255; ++prescale) {
+    for (uint32_t osc = kMinOscillator_hz; osc <= kMaxOscillator_hz; osc += 99991) {
+      const uint64_t d = 16000000ULL * (prescale + 1);
+      const uint64_t expected = ((static_cast<uint64_t>(osc) << 32) + d / 2) / d;
+      ASSERT_EQ(static_cast<uint64_t>(ticksPerPulseQ4_q32(osc, static_cast<uint8_t>(prescale))),
+                expected)
+          << osc << " " << prescale;
+    }
+  }
+}
+
 TEST(Pca9685, TicksHandComputed) {
   // ticks = pulse * osc / (1e6 * (prescale + 1)): 586 us -> 120.08 -> 120 (v1.0's SERVOMIN),
   // 2441 us -> 500.2 -> 500 (v1.0's SERVOMAX).
@@ -30,6 +59,127 @@ TEST(Pca9685, TicksHandComputed) {
   EXPECT_EQ(pulseToTicks(-5.0f, 25000000, 121), 0);
   EXPECT_EQ(pulseToTicks(1e6f, 25000000, 121), 4095);
   EXPECT_NEAR(ticksToPulse_us(500, 25000000, 121), 2440.0f, 0.01f);
+}
+
+// An MG996R as ENDO's robot file has it: 586..2441 us over 180 deg.
+BoardServo mg996r() {
+  ServoConfig servo{};
+  servo.channel = 3;
+  servo.direction = 1;
+  servo.min_pulse_us = 586;
+  servo.max_pulse_us = 2441;
+  servo.range_deg = 180.0f;
+  servo.zero_deg = 12.5f;
+  servo.min_angle_deg = 5.0f;
+  servo.max_angle_deg = 170.25f;
+  servo.pulley_radius_mm = 5.5f;
+  servo.speed_deg_per_s = 352.9f;
+  BoardServo board{};
+  EXPECT_TRUE(boardServo(servo, board));
+  return board;
+}
+
+TEST(BoardServo, HoldsTheServoInCentidegreesAndThePullSlope) {
+  const BoardServo s = mg996r();
+  EXPECT_EQ(s.range_cdeg, 18000);
+  EXPECT_EQ(s.zero_cdeg, 1250);
+  EXPECT_EQ(s.min_cdeg, 500);
+  EXPECT_EQ(s.max_cdeg, 17025);
+  EXPECT_EQ(s.channel, 3);
+  // 1855 us / 180 deg * (180 / pi) deg/rad / 5500 um * 16 * 2^16
+  const double slope = 1855.0 / 180.0 * (180.0 / M_PI) / 5500.0 * 16.0 * 65536.0;
+  EXPECT_NEAR(s.pulse_q4_per_um_q16, slope, 1.0);
+  ServoConfig bad{};
+  bad.direction = 1;
+  bad.min_pulse_us = 586;
+  bad.max_pulse_us = 2441;
+  bad.pulley_radius_mm = 5.5f;
+  BoardServo out{};
+  bad.range_deg = 0.0f;
+  EXPECT_FALSE(boardServo(bad, out));
+  bad.range_deg = 180.0f;
+  bad.max_angle_deg = 361.0f;  // robot files allow servo angles in 0..360 only
+  EXPECT_FALSE(boardServo(bad, out));
+  bad.max_angle_deg = 180.0f;
+  bad.max_pulse_us = 586;  // no span
+  EXPECT_FALSE(boardServo(bad, out));
+}
+
+TEST(BoardServo, AnglesAndPulsesConvertWithOneExactRounding) {
+  // Every centidegree of the range and back, against the exact rational formulas, for a
+  // servo and its reversed twin (pulses falling with the angle).
+  for (bool reversed : {false, true}) {
+    BoardServo s = mg996r();
+    if (reversed) {
+      s.min_pulse_us = 2441;
+      s.max_pulse_us = 586;
+    }
+    const int64_t min_q4 = 16 * static_cast<int64_t>(s.min_pulse_us);
+    const int64_t span_q4 = 16 * (static_cast<int64_t>(s.max_pulse_us) - s.min_pulse_us);
+    for (int32_t cdeg = 0; cdeg <= 18000; ++cdeg) {
+      const double exact_q4 = static_cast<double>(min_q4) +
+                              static_cast<double>(cdeg) * static_cast<double>(span_q4) / 18000.0;
+      const uint16_t q4 = angleToPulseQ4(s, cdeg);
+      ASSERT_LE(std::fabs(q4 - exact_q4), 0.5) << cdeg;
+      // A pulse step (1/16 us) is 0.006 deg: every centidegree comes back as it went.
+      ASSERT_EQ(pulseQ4ToAngle_cdeg(s, q4), cdeg) << cdeg << (reversed ? " reversed" : "");
+    }
+  }
+  const BoardServo s = mg996r();
+  EXPECT_EQ(angleToPulseQ4(s, 0), 586 * 16);
+  EXPECT_EQ(angleToPulseQ4(s, 18000), 2441 * 16);
+  EXPECT_EQ(angleToPulseQ4(s, -500), 586 * 16 - 824);  // below 0 deg, unclamped: 5 x 164.9
+  EXPECT_EQ(pulseQ4ToAngle_cdeg(s, 0), -5686);         // -9376 q4 at 1.6489 q4 per 0.01 deg
+}
+
+TEST(BoardServo, TheLineFromItsCalibrationIsTheFloatOne) {
+  // servoLine of a ServoConfig goes through boardServo; its ends are the angle limits' pulses.
+  const BoardServo s = mg996r();
+  const ServoLine line = servoLine(s);
+  EXPECT_EQ(line.zero_pulse_q4, angleToPulseQ4(s, 1250));
+  EXPECT_EQ(line.min_pulse_q4, angleToPulseQ4(s, 500));
+  EXPECT_EQ(line.max_pulse_q4, angleToPulseQ4(s, 17025));
+  EXPECT_EQ(line.pulse_q4_per_um_q16, s.pulse_q4_per_um_q16);
+  BoardServo reversed_horn = s;
+  reversed_horn.direction = -1;
+  EXPECT_EQ(servoLine(reversed_horn).pulse_q4_per_um_q16, -s.pulse_q4_per_um_q16);
+}
+
+TEST(BoardConfig, TheRobotInTheBoardsUnits) {
+  RobotConfig robot = test::endoLikeRobot();
+  BoardConfig board;
+  // The test robot's gripper has a channel and nothing else: no pulses, no range.
+  EXPECT_EQ(boardConfig(robot, board), MappingStatus::kBadGeometry);
+  robot.gripper.min_pulse_us = 586;
+  robot.gripper.max_pulse_us = 2441;
+  robot.gripper.range_deg = 180.0f;
+  robot.gripper.open_deg = 30.0f;
+  robot.gripper.closed_deg = 10.0f;  // closing lowers the angle
+  ASSERT_EQ(boardConfig(robot, board), MappingStatus::kOk);
+  const BoardServo& gripper = board.servos[12];
+  EXPECT_EQ(gripper.channel, 12);
+  EXPECT_EQ(gripper.min_cdeg, 1000);
+  EXPECT_EQ(gripper.max_cdeg, 3000);
+  EXPECT_EQ(gripper.zero_cdeg, 3000);  // rests open
+  EXPECT_EQ(gripper.pulse_q4_per_um_q16, 0);
+  EXPECT_EQ(board.gripper_open_cdeg, 3000);
+  EXPECT_EQ(board.gripper_closed_cdeg, 1000);
+  EXPECT_EQ(board.geometry.segment_count, robot.segment_count);
+  EXPECT_EQ(board.tendon_servo_count, 12);
+  EXPECT_EQ(board.servo_count, robot.gripper.channel == kNoChannel ? 12 : 13);
+  EXPECT_EQ(board.segment_length_um[0],
+            static_cast<uint32_t>(std::lround(segmentLength_mm(robot.segments[0]) * 1000)));
+  EXPECT_EQ(board.frame_centihz, 5000u);
+  EXPECT_EQ(board.servos[5].channel, robot.segments[1].tendons[1].servo.channel);
+  EXPECT_EQ(
+      board.servo_speed_cdeg_per_s,
+      static_cast<uint32_t>(std::lround(robot.segments[0].tendons[0].servo.speed_deg_per_s * 100)));
+  RobotConfig bad = robot;
+  bad.pca9685.frame_hz = 0.0f;
+  EXPECT_EQ(boardConfig(bad, board), MappingStatus::kBadGeometry);
+  bad = robot;
+  bad.segments[2].tendons[1].servo.range_deg = 400.0f;
+  EXPECT_EQ(boardConfig(bad, board), MappingStatus::kBadGeometry);
 }
 
 TEST(Servo, PullToAngleAndBack) {

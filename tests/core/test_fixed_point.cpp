@@ -116,7 +116,25 @@ TEST(FixedPoint, DegreesAsTypedBecomeTheNearestBinaryAngle) {
   EXPECT_FALSE(binaryFromDegrees(100001, 2, v));
   EXPECT_FALSE(binaryFromDegrees(1001, 0, v));  // beyond 1000 degrees
   EXPECT_FALSE(binaryFromDegrees(-999999999, 0, v));
-  EXPECT_NEAR(degreesFromBinary(16384), 90.0f, 1e-6);
+}
+
+TEST(FixedPoint, CentidegreesOfABinaryAngleAreTheNearestAndGiveBackWhatWasTyped) {
+  // Every binary angle over +-16 turns, against the exact rational rounding (halves away
+  // from zero, on the magnitude).
+  for (int32_t b = -(1L << 20) + 1; b < (1L << 20); ++b) {
+    const int64_t magnitude = b < 0 ? -static_cast<int64_t>(b) : b;
+    const int64_t nearest = (magnitude * 36000 + 32768) / 65536;
+    ASSERT_EQ(centidegreesFromBinary(b), b < 0 ? -nearest : nearest) << b;
+  }
+  // A binary step is under half a centidegree: every angle typed with two decimals (here
+  // +-720 deg) comes back as typed after its rounding to binary.
+  for (int32_t cdeg = -72000; cdeg <= 72000; ++cdeg) {
+    int32_t b = 0;
+    ASSERT_TRUE(binaryFromDegrees(cdeg, 2, b));
+    ASSERT_EQ(centidegreesFromBinary(b), cdeg) << cdeg;
+  }
+  EXPECT_EQ(centidegreesFromBinary(16384), 9000);
+  EXPECT_EQ(centidegreesFromBinary(-32768), -18000);
 }
 
 TEST(FixedPoint, RadiansBecomeTheNearestBinaryAngle) {

@@ -12,8 +12,8 @@ using test::RamStore;
 
 Calibration sample() {
   Calibration c;
-  calibrationDefaults(kEndoRobot, c);
-  for (uint8_t s = 0; s < c.servo_count; ++s) c.zero_deg[s] = 1.5f * s;
+  calibrationDefaults(kEndoBoard, c);
+  for (uint8_t s = 0; s < c.servo_count; ++s) c.zero_cdeg[s] = static_cast<uint16_t>(150 * s);
   c.direction[3] = -1;
   c.oscillator_hz = 26100000UL;
   return c;
@@ -21,12 +21,12 @@ Calibration sample() {
 
 TEST(Calibration, DefaultsComeFromTheRobotFile) {
   Calibration c;
-  calibrationDefaults(kEndoRobot, c);
+  calibrationDefaults(kEndoBoard, c);
   EXPECT_EQ(c.servo_count, 12);
   EXPECT_EQ(c.oscillator_hz, 25000000UL);
-  EXPECT_EQ(c.zero_deg[5], kEndoRobot.segments[1].tendons[1].servo.zero_deg);
+  EXPECT_EQ(c.zero_cdeg[5], std::lround(kEndoRobot.segments[1].tendons[1].servo.zero_deg * 100));
   EXPECT_EQ(c.direction[11], 1);
-  EXPECT_EQ(checkCalibration(c, kEndoRobot), CalibrationStatus::kOk);
+  EXPECT_EQ(checkCalibration(c, kEndoBoard), CalibrationStatus::kOk);
 }
 
 TEST(Calibration, RoundTripsThroughTheStore) {
@@ -37,19 +37,19 @@ TEST(Calibration, RoundTripsThroughTheStore) {
   EXPECT_EQ(store.bytes[17], 0x4E);
   EXPECT_EQ(store.bytes[18], kCalibrationVersion);
   EXPECT_EQ(store.bytes[19], 12);
-  EXPECT_EQ(calibrationRecordSize(12), 70);
+  EXPECT_EQ(calibrationRecordSize(12), 46);  // 8 + 3 x 12 + 2
   Calibration read;
-  ASSERT_EQ(loadCalibration(store, 16, kEndoRobot, read), CalibrationStatus::kOk);
+  ASSERT_EQ(loadCalibration(store, 16, kEndoBoard, read), CalibrationStatus::kOk);
   EXPECT_EQ(read.oscillator_hz, 26100000UL);
   EXPECT_EQ(read.direction[3], -1);
-  for (uint8_t s = 0; s < 12; ++s) EXPECT_EQ(read.zero_deg[s], c.zero_deg[s]);
+  for (uint8_t s = 0; s < 12; ++s) EXPECT_EQ(read.zero_cdeg[s], c.zero_cdeg[s]);
 }
 
 TEST(Calibration, ErasedMemoryIsAbsentAndGivesDefaults) {
   RamStore store;
   Calibration read = sample();
-  EXPECT_EQ(loadCalibration(store, 0, kEndoRobot, read), CalibrationStatus::kAbsent);
-  EXPECT_EQ(read.zero_deg[4], 0.0f);
+  EXPECT_EQ(loadCalibration(store, 0, kEndoBoard, read), CalibrationStatus::kAbsent);
+  EXPECT_EQ(read.zero_cdeg[4], 0);
   EXPECT_EQ(read.oscillator_hz, 25000000UL);
 }
 
@@ -60,9 +60,9 @@ TEST(Calibration, EverySingleByteCorruptionIsDetected) {
     RamStore store = clean;
     store.bytes[at] ^= 0x04;
     Calibration read;
-    const CalibrationStatus st = loadCalibration(store, 0, kEndoRobot, read);
+    const CalibrationStatus st = loadCalibration(store, 0, kEndoBoard, read);
     EXPECT_NE(st, CalibrationStatus::kOk) << "byte " << at;
-    EXPECT_EQ(read.zero_deg[1], 0.0f) << "defaults on failure, byte " << at;
+    EXPECT_EQ(read.zero_cdeg[1], 0) << "defaults on failure, byte " << at;
   }
 }
 
@@ -71,9 +71,9 @@ TEST(Calibration, OtherVersionAndOtherRobotAreRefused) {
   ASSERT_EQ(saveCalibration(store, 0, sample()), CalibrationStatus::kOk);
   store.bytes[2] = kCalibrationVersion + 1;
   Calibration read;
-  EXPECT_EQ(loadCalibration(store, 0, kEndoRobot, read), CalibrationStatus::kBadVersion);
-  RobotConfig two = kEndoRobot;
-  two.segment_count = 2;
+  EXPECT_EQ(loadCalibration(store, 0, kEndoBoard, read), CalibrationStatus::kBadVersion);
+  BoardConfig two = kEndoBoard;
+  two.tendon_servo_count = 8;  // a robot of 2 segments
   ASSERT_EQ(saveCalibration(store, 0, sample()), CalibrationStatus::kOk);
   EXPECT_EQ(loadCalibration(store, 0, two, read), CalibrationStatus::kMismatch);
 }
@@ -81,24 +81,35 @@ TEST(Calibration, OtherVersionAndOtherRobotAreRefused) {
 TEST(Calibration, ValuesOutsideTheLimitsAreRefusedEvenWithAGoodCrc) {
   RamStore store;
   Calibration c = sample();
-  c.zero_deg[2] = kEndoRobot.segments[0].tendons[2].servo.max_angle_deg + 1.0f;
+  c.zero_cdeg[2] = static_cast<uint16_t>(kEndoBoard.servos[2].max_cdeg + 1);
   ASSERT_EQ(saveCalibration(store, 0, c), CalibrationStatus::kOk);
   Calibration read;
-  EXPECT_EQ(loadCalibration(store, 0, kEndoRobot, read), CalibrationStatus::kOutOfRange);
+  EXPECT_EQ(loadCalibration(store, 0, kEndoBoard, read), CalibrationStatus::kOutOfRange);
   c = sample();
-  c.zero_deg[0] = NAN;
-  EXPECT_EQ(checkCalibration(c, kEndoRobot), CalibrationStatus::kOutOfRange);
+  c.zero_cdeg[0] = 36001;  // past every servo's range
+  EXPECT_EQ(checkCalibration(c, kEndoBoard), CalibrationStatus::kOutOfRange);
   c = sample();
   c.direction[0] = 0;
-  EXPECT_EQ(checkCalibration(c, kEndoRobot), CalibrationStatus::kOutOfRange);
+  EXPECT_EQ(checkCalibration(c, kEndoBoard), CalibrationStatus::kOutOfRange);
   c = sample();
   c.oscillator_hz = 40000000UL;
-  EXPECT_EQ(checkCalibration(c, kEndoRobot), CalibrationStatus::kOutOfRange);
+  EXPECT_EQ(checkCalibration(c, kEndoBoard), CalibrationStatus::kOutOfRange);
+}
+
+TEST(Calibration, AVersion1RecordIsAnotherVersion) {
+  // Firmware 1.0.0 wrote version 1 (zeros as floats, 70 bytes for 12 servos): the board says
+  // so and starts from the robot file's zeros instead of reading floats as integers.
+  RamStore store;
+  ASSERT_EQ(saveCalibration(store, 0, sample()), CalibrationStatus::kOk);
+  store.bytes[2] = 1;
+  Calibration read = sample();
+  EXPECT_EQ(loadCalibration(store, 0, kEndoBoard, read), CalibrationStatus::kBadVersion);
+  EXPECT_EQ(read.zero_cdeg[3], 0);
 }
 
 TEST(Calibration, StoreTooSmall) {
   RamStore store;
-  store.bytes.resize(60);
+  store.bytes.resize(40);
   EXPECT_EQ(saveCalibration(store, 0, sample()), CalibrationStatus::kTooSmall);
 }
 

@@ -31,7 +31,7 @@ class ControllerTest : public ::testing::Test {
     return last;
   }
   RecordingBus bus;
-  Controller c{&kEndoRobot, bus, Mapping::kPaper};
+  Controller c{&kEndoBoard, bus, Mapping::kPaper};
 };
 
 TEST_F(ControllerTest, StartsRelaxedWithOutputsOffAndThePrescaleSet) {
@@ -54,7 +54,7 @@ TEST_F(ControllerTest, FirstMoveEnergisesAtRestThenMovesSlowly) {
   // Largest travel 180 deg (the pulled tendon of segment 0) at the start-up speed; the
   // degrees-per-pulse factor is rounded up, so the limit holds at the price of a millisecond.
   const uint32_t nominal =
-      static_cast<uint32_t>(1.5f * 180.0f / kStartupSpeed_deg_per_s * 1000.0f) + 1;
+      static_cast<uint32_t>(1.5f * 180.0f / (kStartupSpeed_cdeg_per_s / 100.0f) * 1000.0f) + 1;
   EXPECT_GE(c.moveDuration(), nominal);
   EXPECT_LE(c.moveDuration(), nominal + 2);
   EXPECT_EQ(run(100, 100 + c.moveDuration()), Event::kArrived);
@@ -241,7 +241,7 @@ TEST_F(ControllerTest, BusErrorsAreReported) {
 
 TEST_F(ControllerTest, CalibrationShiftsTheZeroAndRetimesTheOscillator) {
   Calibration cal = c.calibration();
-  cal.zero_deg[0] = 10.0f;
+  cal.zero_cdeg[0] = 1000;  // 10 deg
   cal.direction[2] = -1;
   cal.oscillator_hz = 27000000UL;  // the v1.0 library's setting
   ASSERT_EQ(c.setCalibration(cal, 0), Status::kOk);
@@ -253,9 +253,9 @@ TEST_F(ControllerTest, CalibrationShiftsTheZeroAndRetimesTheOscillator) {
   // A pose's angle is kept as a pulse (within 0.003 deg) and read back to 0.01 deg.
   EXPECT_NEAR(c.servoTarget_deg(0),
               10.0f + pull / robot.segments[0].tendons[0].servo.pulley_radius_mm / kDeg, 0.0085f);
-  cal.zero_deg[0] = 181.0f;
+  cal.zero_cdeg[0] = 18100;
   EXPECT_EQ(c.setCalibration(cal, 0), Status::kOutOfRange);
-  EXPECT_EQ(c.calibration().zero_deg[0], 10.0f);
+  EXPECT_EQ(c.calibration().zero_cdeg[0], 1000);
 }
 
 }  // namespace

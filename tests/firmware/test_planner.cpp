@@ -2,34 +2,52 @@
 // duration, freeze.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "endo/core/motion_planner.h"
 
 namespace endo {
 namespace {
 
-TEST(Smoothstep, EndpointsMidpointAndMonotonic) {
-  EXPECT_EQ(smoothstep(-1.0f), 0.0f);
-  EXPECT_EQ(smoothstep(0.0f), 0.0f);
-  EXPECT_FLOAT_EQ(smoothstep(0.5f), 0.5f);
-  EXPECT_EQ(smoothstep(1.0f), 1.0f);
-  EXPECT_EQ(smoothstep(2.0f), 1.0f);
-  float last = 0.0f;
-  for (int i = 1; i <= 100; ++i) {
-    const float s = smoothstep(static_cast<float>(i) / 100.0f);
-    EXPECT_GE(s, last);
+TEST(Smoothstep, IsTheRoundedCurveAndNeverDecreases) {
+  EXPECT_EQ(smoothstepQ16(0), 0u);
+  EXPECT_EQ(smoothstepQ16(32768), 32768u);
+  EXPECT_EQ(smoothstepQ16(65536), 65536u);
+  EXPECT_EQ(smoothstepQ16(1000000), 65536u);
+  uint32_t last = 0;
+  for (uint32_t u = 0; u <= 65536; ++u) {
+    // exact: 65536 s(u / 65536) = u^2 (3 * 65536 - 2u) / 2^32, in 64 bits; halves up below
+    // the middle, and mirrored above it
+    const uint64_t low = std::min<uint64_t>(u, 65536 - u);
+    const uint64_t nearest = (low * low * (3 * 65536 - 2 * low) + (1ULL << 31)) >> 32;
+    const uint32_t s = smoothstepQ16(u);
+    ASSERT_EQ(s, u <= 32768 ? nearest : 65536 - nearest) << u;
+    ASSERT_GE(s, last) << u;
     last = s;
   }
 }
 
+// Degrees in the planner's Q20 travel unit.
+uint32_t q20(double deg) { return static_cast<uint32_t>(deg * 1048576.0 + 0.5); }
+
 TEST(MoveDuration, FollowsTheSpeedLimitAndTheMinimum) {
   // Peak smoothstep speed is 1.5 x mean: 1.5 * 90 / 60 deg/s = 2.25 s, +1 ms.
-  EXPECT_EQ(moveDuration_ms(90.0f, 60.0f, 0), 2251u);
-  EXPECT_EQ(moveDuration_ms(10.0f, 100.0f, 5000), 5000u);  // slower, never faster
-  EXPECT_EQ(moveDuration_ms(100.0f, 10.0f, 100), 15001u);
-  EXPECT_EQ(moveDuration_ms(0.0f, 60.0f, 0), 0u);  // nothing moves: arrive at once
-  EXPECT_EQ(moveDuration_ms(0.0f, 60.0f, 300), 300u);
+  EXPECT_EQ(moveDuration_ms(q20(90), 6000, 0), 2251u);
+  EXPECT_EQ(moveDuration_ms(q20(10), 10000, 5000), 5000u);  // slower, never faster
+  EXPECT_EQ(moveDuration_ms(q20(100), 1000, 100), 15001u);
+  EXPECT_EQ(moveDuration_ms(0, 6000, 0), 0u);  // nothing moves: arrive at once
+  EXPECT_EQ(moveDuration_ms(0, 6000, 300), 300u);
+  EXPECT_EQ(moveDuration_ms(q20(90), 0, 0), 0u);  // no speed: no move
+  // Against the formula, truncated: within a millisecond for travels and speeds of every size.
+  for (double deg = 0.01; deg < 1500.0; deg *= 1.37) {
+    for (uint32_t cdeg_per_s = 10; cdeg_per_s < 100000; cdeg_per_s = cdeg_per_s * 3 + 7) {
+      const double exact = std::floor(1.5 * deg * 1000.0 / (cdeg_per_s / 100.0)) + 1.0;
+      ASSERT_NEAR(static_cast<double>(moveDuration_ms(q20(deg), cdeg_per_s, 0)), exact, 1.0)
+          << deg << " deg at " << cdeg_per_s << " cdeg/s";
+    }
+  }
 }
 
 TEST(MotionPlanner, TheLimitHoldsOverTheWholeMove) {
@@ -42,7 +60,7 @@ TEST(MotionPlanner, TheLimitHoldsOverTheWholeMove) {
   p.setTarget(1, 19520);
   EXPECT_EQ(p.travel(0), 1440);
   EXPECT_EQ(p.travel(1), 480);
-  const uint32_t d = moveDuration_ms(90.0f, 60.0f, 0);
+  const uint32_t d = moveDuration_ms(q20(90), 6000, 0);
   p.start(1000, d);
   // Measured peak speed, sampled every ms, stays within the limit.
   float peak = 0.0f;
@@ -126,6 +144,20 @@ TEST(MotionPlanner, InterpolationStaysBetweenTheEnds) {
   }
   EXPECT_EQ(last0, 0);
   EXPECT_EQ(last1, 65535);
+}
+
+TEST(MotionPlanner, ProgressFollowsTheCurveOnLongMoves) {
+  // Moves longer than 65.5 s scale elapsed time and duration down before dividing.
+  MotionPlanner p;
+  p.place(0, 0);
+  p.freeze(0);
+  p.setTarget(0, 60000);
+  const uint32_t d = 600000;  // the longest move the controller takes
+  p.start(0, d);
+  for (uint32_t t = 0; t < d; t += 997) {
+    const double x = static_cast<double>(t) / d;
+    ASSERT_NEAR(static_cast<double>(p.progress(t)), 65536.0 * x * x * (3.0 - 2.0 * x), 6.0) << t;
+  }
 }
 
 TEST(MotionPlanner, SurvivesMillisWrapAround) {

@@ -37,7 +37,7 @@ class ProtocolTest : public ::testing::Test {
   RecordingBus bus;
   StringSink out;
   RamStore store;
-  Controller controller{&kEndoRobot, bus, Mapping::kPaper};
+  Controller controller{&kEndoBoard, bus, Mapping::kPaper};
   Protocol protocol{controller, out, &store, 0};
   std::string banner;
   uint32_t now = 0;
@@ -114,7 +114,7 @@ TEST_F(ProtocolTest, RejectedLinesAnswerWhyAndChangeNothing) {
   EXPECT_EQ(controller.maxSpeed(), 60.0f);
   EXPECT_EQ(controller.duration(), 0u);
   EXPECT_EQ(controller.mapping(), Mapping::kPaper);
-  EXPECT_EQ(controller.calibration().zero_deg[4], 0.0f);
+  EXPECT_EQ(controller.calibration().zero_cdeg[4], 0);
   wait(1000);
   EXPECT_EQ(bus.writes, writes);
 }
@@ -215,24 +215,24 @@ TEST_F(ProtocolTest, CalibrationProcedureSurvivesARestart) {
   EXPECT_EQ(send("cal zero 6"), "ok zero=7.50\r\n");
   EXPECT_EQ(send("cal dir 6 -1"), "ok\r\n");
   EXPECT_EQ(send("cal osc 26000000"), "ok prescale=126\r\n");
-  EXPECT_EQ(send("cal save"), "ok saved 70 bytes\r\n");
+  EXPECT_EQ(send("cal save"), "ok saved 46 bytes\r\n");
   EXPECT_EQ(bus.prescales.back(), 126);
   // A new boot on the same EEPROM: no warning, the values are back.
   RecordingBus bus2;
   StringSink out2;
-  Controller c2(&kEndoRobot, bus2, Mapping::kPaper);
+  Controller c2(&kEndoBoard, bus2, Mapping::kPaper);
   Protocol p2(c2, out2, &store, 0);
   p2.begin(0);
   EXPECT_EQ(out2.take(), "info: endo-fw " ENDO_FIRMWARE_VERSION " ready, relaxed; type help\r\n");
-  EXPECT_EQ(c2.calibration().zero_deg[6], 7.5f);
+  EXPECT_EQ(c2.calibration().zero_cdeg[6], 750);
   EXPECT_EQ(c2.calibration().direction[6], -1);
   EXPECT_EQ(bus2.prescales.back(), 126);
   EXPECT_EQ(c2.state(), MotionState::kRelaxed);
   EXPECT_EQ(bus2.writes, 0) << "no servo driven at power-up";
   EXPECT_EQ(send("cal reset"), "ok\r\n");
-  EXPECT_EQ(controller.calibration().zero_deg[6], 0.0f);
+  EXPECT_EQ(controller.calibration().zero_cdeg[6], 0);
   EXPECT_EQ(send("cal load"), "ok move 0 ms\r\n");
-  EXPECT_EQ(controller.calibration().zero_deg[6], 7.5f);
+  EXPECT_EQ(controller.calibration().zero_cdeg[6], 750);
 }
 
 TEST_F(ProtocolTest, CorruptCalibrationWarnsAndUsesDefaults) {
@@ -241,13 +241,13 @@ TEST_F(ProtocolTest, CorruptCalibrationWarnsAndUsesDefaults) {
   store.bytes[20] ^= 0x10;
   RecordingBus bus2;
   StringSink out2;
-  Controller c2(&kEndoRobot, bus2, Mapping::kPaper);
+  Controller c2(&kEndoBoard, bus2, Mapping::kPaper);
   Protocol p2(c2, out2, &store, 0);
   p2.begin(0);
   EXPECT_EQ(
       out2.take().rfind("warning: calibration bad crc: using the robot file's defaults\r\n", 0),
       0u);
-  EXPECT_EQ(c2.calibration().zero_deg[0], 0.0f);
+  EXPECT_EQ(c2.calibration().zero_cdeg[0], 0);
 }
 
 }  // namespace
@@ -259,19 +259,19 @@ namespace {
 TEST(ProtocolBoot, PosesWorkAfterBootingWithAStoredCalibration) {
   test::RamStore store;
   Calibration saved;
-  calibrationDefaults(kEndoRobot, saved);
-  saved.zero_deg[0] = 3.0f;
+  calibrationDefaults(kEndoBoard, saved);
+  saved.zero_cdeg[0] = 300;
   ASSERT_EQ(saveCalibration(store, 0, saved), CalibrationStatus::kOk);
   test::RecordingBus bus;
   test::StringSink out;
-  Controller controller(&kEndoRobot, bus, Mapping::kPaper);
+  Controller controller(&kEndoBoard, bus, Mapping::kPaper);
   Protocol protocol(controller, out, &store, 0);
   protocol.begin(0);
   EXPECT_EQ(protocol.calibrationSource(), CalibrationStatus::kOk);
   out.take();
   protocol.handleLine("pose 0 10 0 10 0 10", 19, 0);
   EXPECT_EQ(out.take().rfind("ok move ", 0), 0u);
-  EXPECT_EQ(controller.calibration().zero_deg[0], 3.0f);
+  EXPECT_EQ(controller.calibration().zero_cdeg[0], 300);
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ TEST(ProtocolDoc, ExampleSessionMatchesTheFirmware) {
   test::RecordingBus bus;
   test::StringSink out;
   test::RamStore store;
-  Controller controller(&kEndoRobot, bus, Mapping::kPaper);
+  Controller controller(&kEndoBoard, bus, Mapping::kPaper);
   Protocol protocol(controller, out, &store, 0);
   uint32_t now = 0;
   protocol.begin(now);

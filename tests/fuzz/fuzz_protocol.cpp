@@ -143,7 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   Sink sink;
   RamStore store;
-  endo::Controller controller(&kEndoRobot, bus, endo::Mapping::kPaper);
+  endo::Controller controller(&kEndoBoard, bus, endo::Mapping::kPaper);
   endo::Protocol protocol(controller, sink, &store, 0);
   protocol.begin(0);
   sink.out.clear();

@@ -3,8 +3,6 @@
 // PCA9685's registers and the servos' angles. Skipped while the firmware is not in the tree
 // (set ENDO_TWIN_SERIALCONTROL_ELF to run them against another build).
 #include <gtest/gtest.h>
-
-#include "firmware_image.hpp"
 #include <sys/stat.h>
 
 #include <array>
@@ -16,10 +14,12 @@
 #include <vector>
 
 #include "endo/core/actuation.h"
+#include "endo/core/controller.h"
 #include "endo/core/mapping.h"
 #include "endo/host/robot_description.hpp"
 #include "endo/host/serial_port.hpp"
 #include "endo/twin/twin.hpp"
+#include "firmware_image.hpp"
 
 using namespace endo::twin;
 using endo::host::ReplyLineKind;
@@ -560,12 +560,19 @@ TEST_F(Firmware, FirstMoveAfterPowerUpIsSlowEvenAtFullSpeed) {
   EXPECT_GE(ms, 0.95 * 1.5 * travel_deg / 20.0 * 1000) << "the first move must run at 20 deg/s";
   twin->runFor_us(ms * 1000 + 500000);
   // From power-up on, no servo's commanded angle ever stepped by more than 20 deg/s allows
-  // in one PWM frame (the first pulse is compared with where the horn stood at power-up).
-  const double frame_s = twin->pca().framePeriod_us() * 1e-6;
+  // (the first pulse is compared with where the horn stood at power-up). A servo sees one
+  // pulse per PWM frame (19.99 ms here) and the firmware writes every 20 ms of millis(), which
+  // steps by 1 or 2 ms: now and then a value lasts less than a frame and the servo never sees
+  // it, so one frame's step spans two writes, each rounded to whole ticks. The bound is that:
+  // two writes' travel at 20 deg/s plus a tick (0.47 deg); a move at the full 352.9 deg/s
+  // steps 7 deg.
+  const double write_s = 2 * endo::kUpdatePeriod_ms * 1e-3;
+  const double tick_us = twin->pca().framePeriod_us() / 4096.0;
   for (const endo::ServoConfig& servo : tendonServos()) {
+    const double tick_deg = servo.range_deg * tick_us / (servo.max_pulse_us - servo.min_pulse_us);
     const Servo& horn = twin->servoOnChannel(servo.channel)->servo;
     EXPECT_GT(horn.pulsesAccepted(), 0u) << int(servo.channel);
-    EXPECT_LT(horn.maxTargetStep_deg(), 20.0 * frame_s * 1.5 + 0.05) << int(servo.channel);
+    EXPECT_LT(horn.maxTargetStep_deg(), 20.0 * write_s + tick_deg + 0.01) << int(servo.channel);
   }
 }
 

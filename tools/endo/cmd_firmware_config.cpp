@@ -22,6 +22,9 @@ void addFirmwareConfigCommand(CLI::App& app) {
   cmd->add_option("--out,-o", *out_path, "Write the header here (default: standard output)");
   cmd->add_option("--name", options->variable, "Name of the RobotConfig constant")
       ->capture_default_str();
+  cmd->add_option("--board-name", options->board_variable,
+                  "Name of the BoardConfig constant (the robot in the board's integer units)")
+      ->capture_default_str();
   cmd->add_option("--mapping-name", options->mapping_variable,
                   "Name of the default-mapping constant")
       ->capture_default_str();

@@ -100,14 +100,12 @@ endo::FixedPose fixedPoseOf(const endo::Command& cmd) {
 // planner): parse, degrees to binary angles, the mapping, and pull -> pulse -> ticks for the
 // twelve tendon servos, as the controller runs them.
 void breakdown(endo::Mapping mapping) {
-  endo::RobotConfig robot;
-  memcpy_P(&robot, endo::defaultRobot_P(), sizeof robot);
-  endo::RobotGeometry geometry;
-  endo::robotGeometry(robot, geometry);
+  endo::BoardConfig board;
+  memcpy_P(&board, endo::defaultBoard_P(), sizeof board);
+  const endo::RobotGeometry& geometry = board.geometry;
   endo::ServoLine lines[12];
-  for (uint8_t s = 0; s < 12; ++s)
-    lines[s] = endo::servoLine(robot.segments[s / 4].tendons[s % 4].servo);
-  const int32_t ticks_per_q4 = endo::ticksPerPulseQ4_q32(robot.pca9685.oscillator_hz, 121);
+  for (uint8_t s = 0; s < 12; ++s) lines[s] = endo::servoLine(board.servos[s]);
+  const int32_t ticks_per_q4 = endo::ticksPerPulseQ4_q32(board.oscillator_hz, 121);
   endo::Command cmd;
   uint32_t parse = 0, convert = 0, map = 0, servos = 0;
   for (uint8_t i = 0; i < kPoseCount; ++i) {
@@ -197,7 +195,7 @@ uint16_t stackDepth() {
 
 NullSink sink;
 BenchBus bus;
-endo::Controller controller(endo::defaultRobot_P(), bus, endo::Mapping::kPaper);
+endo::Controller controller(endo::defaultBoard_P(), bus, endo::Mapping::kPaper);
 endo::EepromStore eeprom;
 endo::Protocol protocol(controller, sink, &eeprom, 0);
 

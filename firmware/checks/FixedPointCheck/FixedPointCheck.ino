@@ -1,6 +1,7 @@
-// FixedPointCheck: the AVR forms of the pose path's integer primitives (fixed_point.cpp: the
-// MUL-instruction mulShift16, and mulHigh16) against the plain 64-bit formulas, on the chip.
-// The host tests check the portable forms; this sketch checks the code only the AVR runs.
+// FixedPointCheck: the AVR forms of the integer primitives (fixed_point.cpp: the MUL-
+// instruction mulShift16, and mulHigh16; the planner's smoothstep; the PCA9685 tick factor)
+// against plain 64-bit formulas, on the chip. The host tests check the portable forms; this
+// sketch checks the code as avr-gcc compiles it (16-bit int, its own 32-bit arithmetic).
 //
 // Edge values, then pseudo-random pairs of every magnitude. Output: one line per primitive
 // ("NAME mismatches: N of M"), then "done"; simavr exits when the sketch sleeps.
@@ -92,6 +93,36 @@ void setup() {
     if (endo::mulHigh16(a, b) != referenceMulHigh16(a, b)) ++bad;
   }
   report(F("mulHigh16"), bad, count);
+
+  // Every input of the smoothstep, against its exact rounding (mirrored above the middle).
+  count = 0;
+  bad = 0;
+  for (uint32_t u = 0; u <= 65536UL; ++u) {
+    const uint64_t low = u <= 32768UL ? u : 65536UL - u;
+    const uint32_t nearest =
+        static_cast<uint32_t>((low * low * (196608ULL - 2 * low) + 0x80000000ULL) >> 32);
+    const uint32_t expected = u <= 32768UL ? nearest : 65536UL - nearest;
+    ++count;
+    if (endo::smoothstepQ16(u) != expected) ++bad;
+  }
+  report(F("smoothstepQ16"), bad, count);
+
+  // The tick factor for every prescale and oscillators across the calibration's range.
+  count = 0;
+  bad = 0;
+  for (uint16_t prescale = 3; prescale <= 255; ++prescale) {
+    for (uint32_t osc = endo::kMinOscillator_hz; osc <= endo::kMaxOscillator_hz; osc += 999983UL) {
+      const uint64_t d = 16000000ULL * (prescale + 1u);
+      const uint32_t expected =
+          static_cast<uint32_t>(((static_cast<uint64_t>(osc) << 32) + d / 2) / d);
+      ++count;
+      if (static_cast<uint32_t>(endo::ticksPerPulseQ4_q32(osc, static_cast<uint8_t>(prescale))) !=
+          expected) {
+        ++bad;
+      }
+    }
+  }
+  report(F("ticksPerPulseQ4_q32"), bad, count);
   endBenchmark();
 }
 

@@ -51,13 +51,25 @@ ENDO_NOINLINE float pulseToServoAngle_deg(const ServoConfig& servo, float pulse_
   return (pulse_us - static_cast<float>(servo.min_pulse_us)) / span_us * servo.range_deg;
 }
 
+uint8_t pca9685Prescale_centihz(uint32_t oscillator_hz, uint32_t frame_centihz) {
+  // Beyond 2 kHz (the chip tops out near 1.5 kHz) the least prescale; 0 Hz the largest.
+  if (frame_centihz > 200000UL) return 3;
+  if (frame_centihz == 0) return 255;
+  // round(osc * 100 / (4096 f)) in 32 bits: osc * 100 is at most 3e9 for the oscillators
+  // calibration accepts (30 MHz) and 4.3e9 for any below 42.9 MHz.
+  if (oscillator_hz > 42000000UL) oscillator_hz = 42000000UL;
+  const uint32_t per_frame = kPca9685TicksPerFrame * frame_centihz;
+  const uint32_t rounded = (oscillator_hz * 100u + per_frame / 2u) / per_frame;
+  if (rounded < 4) return 3;
+  if (rounded > 256) return 255;
+  return static_cast<uint8_t>(rounded - 1);
+}
+
 uint8_t pca9685Prescale(uint32_t oscillator_hz, float frame_hz) {
-  const float exact =
-      static_cast<float>(oscillator_hz) / (static_cast<float>(kPca9685TicksPerFrame) * frame_hz);
-  const float prescale = floorf(exact + 0.5f) - 1.0f;
-  if (prescale < 3.0f) return 3;
-  if (prescale > 255.0f) return 255;
-  return static_cast<uint8_t>(prescale);
+  if (!(frame_hz > 0.0f)) return 255;
+  if (!(frame_hz < 2001.0f)) return 3;
+  return pca9685Prescale_centihz(oscillator_hz,
+                                 static_cast<uint32_t>(roundToInt(frame_hz * 100.0f)));
 }
 
 float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale) {
@@ -66,11 +78,26 @@ float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale) {
 }
 
 int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale) {
-  // One tick is (prescale + 1) oscillator periods; 2^32 / 16e6 = 268.435456. At most
-  // 27e6 * 268.4 / 4 = 1.8e9 (prescale 3, the chip's least): it fits in 31 bits.
-  const float q32 =
-      static_cast<float>(oscillator_hz) * 268.435456f / (static_cast<float>(prescale) + 1.0f);
-  return roundToInt(q32);
+  // osc / d * 2^32 with d = 16e6 (prescale + 1): one tick is prescale + 1 oscillator periods.
+  // The chip's least prescale is 3, so d >= 64e6 > osc and the result is below 2^31 (osc
+  // under 32 MHz): 32 steps of long division give its bits, a 33rd the rounding.
+  if (prescale < 3) prescale = 3;
+  if (oscillator_hz > 32000000UL) oscillator_hz = 32000000UL;
+  const uint32_t q4_per_s = 16000000UL;  // 1/16 us steps per second
+  const uint32_t d = q4_per_s * (static_cast<uint32_t>(prescale) + 1u);
+  uint32_t remainder = oscillator_hz;
+  uint32_t q32 = 0;
+  for (uint8_t bit = 0; bit < 33; ++bit) {
+    // remainder < d: doubling it is remainder + remainder, compared without overflow
+    const bool one = remainder >= d - remainder;
+    remainder = one ? remainder - (d - remainder) : remainder + remainder;
+    if (bit < 32) {
+      q32 = (q32 << 1) | (one ? 1u : 0u);
+    } else if (one) {
+      ++q32;  // the 33rd bit is a half: round up
+    }
+  }
+  return static_cast<int32_t>(q32);
 }
 
 uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32) {
@@ -123,26 +150,103 @@ float ticksToServoAngle_deg(const ServoConfig& servo, const Pca9685Config& pca, 
   return pulseToServoAngle_deg(servo, ticksToPulse_us(ticks, pca.oscillator_hz, prescale));
 }
 
-ServoLine servoLine(const ServoConfig& servo) {
-  ServoLine line;
+namespace {
+// num / den rounded to nearest, halves up (num + den / 2 must fit 32 bits); 0 for den 0, which
+// only a BoardServo that boardServo() did not fill can have.
+uint32_t roundedQuotient(uint32_t num, uint32_t den) {
+  return den == 0 ? 0 : (num + den / 2u) / den;
+}
+
+// The 0.01 deg of a servo angle in [0, 360] deg (what robot files allow).
+bool centidegrees(float deg, uint16_t& out) {
+  if (!(deg >= 0.0f && deg <= 360.0f)) return false;  // NaN too
+  out = static_cast<uint16_t>(roundToInt(deg * 100.0f));
+  return true;
+}
+}  // namespace
+
+bool boardServo(const ServoConfig& servo, BoardServo& out) {
+  // Ranges up to a full turn keep the integer angle <-> pulse products within 32 bits.
+  if (!(servo.range_deg > 0.0f && servo.range_deg <= 360.0f) || servo.min_pulse_us > 4095 ||
+      servo.max_pulse_us > 4095 || servo.min_pulse_us == servo.max_pulse_us ||
+      !(servo.pulley_radius_mm > 0.0f) || (servo.direction != 1 && servo.direction != -1)) {
+    return false;
+  }
+  if (!centidegrees(servo.zero_deg, out.zero_cdeg) ||
+      !centidegrees(servo.min_angle_deg, out.min_cdeg) ||
+      !centidegrees(servo.max_angle_deg, out.max_cdeg)) {
+    return false;
+  }
+  out.range_cdeg = static_cast<uint16_t>(roundToInt(servo.range_deg * 100.0f));
+  out.min_pulse_us = servo.min_pulse_us;
+  out.max_pulse_us = servo.max_pulse_us;
+  out.channel = servo.channel;
+  out.direction = servo.direction;
   const float span_us =
       static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
   const float us_per_deg = span_us / servo.range_deg;
   // pulse = min_pulse + (zero + direction * pull / radius * 180 / pi) * us_per_deg
-  const float q4_per_um = static_cast<float>(servo.direction) * us_per_deg * kDegPerRad /
-                          (servo.pulley_radius_mm * 1000.0f) * static_cast<float>(kPulseQ4PerUs);
-  const float slope = q4_per_um * 65536.0f;
-  line.pulse_q4_per_um_q16 = roundToInt(slope);
-  line.zero_pulse_q4 = servoAngleToPulseQ4(servo, servo.zero_deg);
-  line.min_pulse_q4 = servoAngleToPulseQ4(servo, servo.min_angle_deg);
-  line.max_pulse_q4 = servoAngleToPulseQ4(servo, servo.max_angle_deg);
+  const float q4_per_um = us_per_deg * kDegPerRad / (servo.pulley_radius_mm * 1000.0f) *
+                          static_cast<float>(kPulseQ4PerUs);
+  out.pulse_q4_per_um_q16 = roundToInt(q4_per_um * 65536.0f);
   // Rounded up, so a speed limit computed with it holds.
   float per_q4 = servo.range_deg / (span_us < 0.0f ? -span_us : span_us) /
                  static_cast<float>(kPulseQ4PerUs) * 1048576.0f;
   if (!(per_q4 < 65535.0f)) per_q4 = 65535.0f;
-  line.deg_per_pulse_q4_q20 = static_cast<uint16_t>(per_q4 + 1.0f);
+  out.deg_per_pulse_q4_q20 = static_cast<uint16_t>(per_q4 + 1.0f);
+  return true;
+}
+
+uint16_t angleToPulseQ4(const BoardServo& servo, int32_t angle_cdeg) {
+  // pulse = min + angle / range * span, in 1/16 us: |angle| <= 36000 cdeg after the clamp,
+  // |span| <= 65520, so the product's magnitude fits 32 bits unsigned.
+  if (angle_cdeg > 36000) angle_cdeg = 36000;
+  if (angle_cdeg < -36000) angle_cdeg = -36000;
+  const int32_t span_q4 =
+      (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
+  const bool negative = (angle_cdeg < 0) != (span_q4 < 0);
+  const uint32_t magnitude =
+      roundedQuotient(static_cast<uint32_t>(angle_cdeg < 0 ? -angle_cdeg : angle_cdeg) *
+                          static_cast<uint32_t>(span_q4 < 0 ? -span_q4 : span_q4),
+                      servo.range_cdeg);
+  const int32_t pulse =
+      static_cast<int32_t>(servo.min_pulse_us) * 16 +
+      (negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude));
+  if (pulse < 0) return 0;
+  if (pulse > 65535) return 65535;
+  return static_cast<uint16_t>(pulse);
+}
+
+int32_t pulseQ4ToAngle_cdeg(const BoardServo& servo, uint16_t pulse_q4) {
+  // angle = (pulse - min) / span * range: |pulse - min| < 2^16 and range <= 36000, so the
+  // product and its rounding fit 32 bits unsigned.
+  const int32_t from_min =
+      static_cast<int32_t>(pulse_q4) - static_cast<int32_t>(servo.min_pulse_us) * 16;
+  const int32_t span_q4 =
+      (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
+  const bool negative = (from_min < 0) != (span_q4 < 0);
+  const uint32_t magnitude =
+      roundedQuotient(static_cast<uint32_t>(from_min < 0 ? -from_min : from_min) * servo.range_cdeg,
+                      static_cast<uint32_t>(span_q4 < 0 ? -span_q4 : span_q4));
+  return negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude);
+}
+
+ServoLine servoLine(const BoardServo& servo) {
+  ServoLine line;
+  line.pulse_q4_per_um_q16 =
+      servo.direction < 0 ? -servo.pulse_q4_per_um_q16 : servo.pulse_q4_per_um_q16;
+  line.zero_pulse_q4 = angleToPulseQ4(servo, servo.zero_cdeg);
+  line.min_pulse_q4 = angleToPulseQ4(servo, servo.min_cdeg);
+  line.max_pulse_q4 = angleToPulseQ4(servo, servo.max_cdeg);
+  line.deg_per_pulse_q4_q20 = servo.deg_per_pulse_q4_q20;
   line.channel = servo.channel;
   return line;
+}
+
+ServoLine servoLine(const ServoConfig& servo) {
+  BoardServo board;
+  if (!boardServo(servo, board)) return ServoLine();  // all zero: every pull lands on 0
+  return servoLine(board);
 }
 
 uint16_t pullToPulseQ4(const ServoLine& line, int32_t pull_um, uint8_t& limit) {

@@ -50,9 +50,12 @@ float servoAngleToPulse_us(const ServoConfig& servo, float angle_deg);
 float pulseToServoAngle_deg(const ServoConfig& servo, float pulse_us);
 
 /**
- * PRESCALE register value for a frame rate: round(osc / (4096 f)) - 1, clamped to the
- * chip's legal 3..255.
+ * PRESCALE register value for a frame rate in 0.01 Hz: round(osc / (4096 f)) - 1, clamped to
+ * the chip's legal 3..255. Integers only (the board's path).
  */
+uint8_t pca9685Prescale_centihz(uint32_t oscillator_hz, uint32_t frame_centihz);
+
+/// pca9685Prescale_centihz for a frame rate in Hz, rounded to 0.01 Hz.
 uint8_t pca9685Prescale(uint32_t oscillator_hz, float frame_hz);
 
 /// Real frame period for a prescale: 4096 (prescale + 1) / osc.
@@ -61,7 +64,7 @@ float pca9685FramePeriod_us(uint32_t oscillator_hz, uint8_t prescale);
 /// On-time ticks for a pulse width, rounded, clamped to 0..4095 (through pulseQ4ToTicks).
 uint16_t pulseToTicks(float pulse_us, uint32_t oscillator_hz, uint8_t prescale);
 
-/// Ticks per 1/16 us of pulse, Q32: osc / (16e6 (prescale + 1)) * 2^32.
+/// Ticks per 1/16 us of pulse, Q32: osc / (16e6 (prescale + 1)) * 2^32, rounded (integers).
 int32_t ticksPerPulseQ4_q32(uint32_t oscillator_hz, uint8_t prescale);
 
 /// On-time ticks of a pulse in 1/16 us, rounded, clamped to 0..4095.
@@ -77,6 +80,36 @@ uint16_t servoAngleToPulseQ4(const ServoConfig& servo, float angle_deg);
 float pulseQ4ToServoAngle_deg(const ServoConfig& servo, uint16_t pulse_q4);
 
 /**
+ * One servo in the board's integer units, as the firmware's robot description holds it
+ * (board_config.h): angles in 0.01 deg, pulses in us, the pull -> pulse slope precomputed.
+ */
+struct BoardServo {
+  int32_t pulse_q4_per_um_q16;    ///< slope for direction +1 (1/16 us per um, Q16)
+  uint16_t min_pulse_us;          ///< pulse at angle 0
+  uint16_t max_pulse_us;          ///< pulse at angle range_cdeg
+  uint16_t range_cdeg;            ///< angle swept between the two pulses, (0, 36000]
+  uint16_t zero_cdeg;             ///< angle at which the tendon is just taut (calibrated)
+  uint16_t min_cdeg;              ///< lowest angle a command may reach
+  uint16_t max_cdeg;              ///< highest angle a command may reach
+  uint16_t deg_per_pulse_q4_q20;  ///< servo degrees per 1/16 us, Q20, rounded up
+  uint8_t channel;                ///< PCA9685 output
+  int8_t direction;               ///< +1 or -1 (calibrated)
+};
+
+/**
+ * A ServoConfig in the board's units (float arithmetic: for the generator and the host).
+ * False unless the range is in (0, 360] deg, every angle in [0, 360] deg (what robot files
+ * allow), the pulses below 4096 us and distinct, the pulley radius positive.
+ */
+bool boardServo(const ServoConfig& servo, BoardServo& out);
+
+/// The pulse in 1/16 us of an angle in 0.01 deg, rounded, clamped to 0..65535; no limits.
+uint16_t angleToPulseQ4(const BoardServo& servo, int32_t angle_cdeg);
+
+/// The angle in 0.01 deg of a pulse in 1/16 us, rounded (halves away from zero).
+int32_t pulseQ4ToAngle_cdeg(const BoardServo& servo, uint16_t pulse_q4);
+
+/**
  * One servo's line from tendon pull to pulse, in integers, for one calibration:
  * pulse = zero_pulse + pull * slope, and the pulses of its angle limits.
  */
@@ -89,7 +122,10 @@ struct ServoLine {
   uint8_t channel;                ///< PCA9685 output
 };
 
-/// A servo's line (float arithmetic: once per calibration, not per pose).
+/// A servo's line in integers, from its board description (zero and direction calibrated).
+ServoLine servoLine(const BoardServo& servo);
+
+/// A servo's line from its float configuration: boardServo(), then the integer line.
 ServoLine servoLine(const ServoConfig& servo);
 
 /**

@@ -31,15 +31,15 @@ uint16_t transfer(ByteStore& store, uint16_t& address, uint8_t* bytes, uint8_t n
   return crc;
 }
 
-// The record body after the 4-byte header: oscillator, zeros, directions. Floats and the
-// oscillator go as their in-memory bytes: AVR and every host we build for are little-endian
-// with IEEE-754 floats, which the layout in calibration.h specifies.
+// The record body after the 4-byte header: oscillator, zeros, directions. Integers go as
+// their in-memory bytes: AVR and every host we build for are little-endian, which the layout
+// in calibration.h specifies.
 uint16_t transferBody(ByteStore& store, uint16_t& address, Calibration& c, bool writing,
                       uint16_t crc) {
   const uint8_t n = c.servo_count;
   crc = transfer(store, address, reinterpret_cast<uint8_t*>(&c.oscillator_hz), 4, writing, crc);
   for (uint8_t s = 0; s < n; ++s) {
-    crc = transfer(store, address, reinterpret_cast<uint8_t*>(&c.zero_deg[s]), 4, writing, crc);
+    crc = transfer(store, address, reinterpret_cast<uint8_t*>(&c.zero_cdeg[s]), 2, writing, crc);
     crc = transfer(store, address, reinterpret_cast<uint8_t*>(&c.direction[s]), 1, writing, crc);
   }
   return crc;
@@ -63,22 +63,19 @@ uint8_t tendonServoCount(const RobotConfig& robot) {
   return n;
 }
 
-void calibrationDefaults(const RobotConfig& robot, Calibration& out) {
+void calibrationDefaults(const BoardConfig& board, Calibration& out) {
   out = Calibration();
-  out.servo_count = tendonServoCount(robot);
+  out.servo_count = board.tendon_servo_count;
   if (out.servo_count > kMaxCalibratedServos) out.servo_count = kMaxCalibratedServos;
-  out.oscillator_hz = robot.pca9685.oscillator_hz;
-  uint8_t s = 0;
-  for (uint8_t i = 0; i < robot.segment_count && i < kMaxSegments; ++i) {
-    for (uint8_t k = 0; k < robot.segments[i].tendon_count && s < kMaxCalibratedServos; ++k, ++s) {
-      out.zero_deg[s] = robot.segments[i].tendons[k].servo.zero_deg;
-      out.direction[s] = robot.segments[i].tendons[k].servo.direction;
-    }
+  out.oscillator_hz = board.oscillator_hz;
+  for (uint8_t s = 0; s < out.servo_count; ++s) {
+    out.zero_cdeg[s] = board.servos[s].zero_cdeg;
+    out.direction[s] = board.servos[s].direction;
   }
 }
 
-CalibrationStatus checkCalibration(const Calibration& calibration, const RobotConfig& robot) {
-  if (calibration.servo_count != tendonServoCount(robot) ||
+CalibrationStatus checkCalibration(const Calibration& calibration, const BoardConfig& board) {
+  if (calibration.servo_count != board.tendon_servo_count ||
       calibration.servo_count > kMaxCalibratedServos) {
     return CalibrationStatus::kMismatch;
   }
@@ -86,18 +83,12 @@ CalibrationStatus checkCalibration(const Calibration& calibration, const RobotCo
       calibration.oscillator_hz > kMaxOscillator_hz) {
     return CalibrationStatus::kOutOfRange;
   }
-  uint8_t s = 0;
-  for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    for (uint8_t k = 0; k < robot.segments[i].tendon_count; ++k, ++s) {
-      const ServoConfig& servo = robot.segments[i].tendons[k].servo;
-      const float zero = calibration.zero_deg[s];
-      // Written as !(in range) so that a NaN read from a corrupt record also fails.
-      if (!(zero >= servo.min_angle_deg && zero <= servo.max_angle_deg)) {
-        return CalibrationStatus::kOutOfRange;
-      }
-      if (calibration.direction[s] != 1 && calibration.direction[s] != -1) {
-        return CalibrationStatus::kOutOfRange;
-      }
+  for (uint8_t s = 0; s < calibration.servo_count; ++s) {
+    const BoardServo& servo = board.servos[s];
+    const uint16_t zero = calibration.zero_cdeg[s];
+    if (zero < servo.min_cdeg || zero > servo.max_cdeg) return CalibrationStatus::kOutOfRange;
+    if (calibration.direction[s] != 1 && calibration.direction[s] != -1) {
+      return CalibrationStatus::kOutOfRange;
     }
   }
   return CalibrationStatus::kOk;
@@ -109,15 +100,16 @@ void applyCalibration(const Calibration& calibration, RobotConfig& robot) {
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
     for (uint8_t k = 0; k < robot.segments[i].tendon_count && s < calibration.servo_count;
          ++k, ++s) {
-      robot.segments[i].tendons[k].servo.zero_deg = calibration.zero_deg[s];
+      robot.segments[i].tendons[k].servo.zero_deg =
+          static_cast<float>(calibration.zero_cdeg[s]) / 100.0f;
       robot.segments[i].tendons[k].servo.direction = calibration.direction[s];
     }
   }
 }
 
-CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const RobotConfig& robot,
+CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const BoardConfig& board,
                                   Calibration& out) {
-  calibrationDefaults(robot, out);
+  calibrationDefaults(board, out);
   const uint8_t n = out.servo_count;
   if (static_cast<uint32_t>(base) + calibrationRecordSize(n) > store.size()) {
     return CalibrationStatus::kTooSmall;
@@ -137,9 +129,9 @@ CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const R
   transfer(source, address, stored, 2, false, 0);
   CalibrationStatus status = CalibrationStatus::kBadCrc;
   if (static_cast<uint16_t>(stored[0] | (stored[1] << 8)) == crc) {
-    status = checkCalibration(out, robot);
+    status = checkCalibration(out, board);
   }
-  if (status != CalibrationStatus::kOk) calibrationDefaults(robot, out);
+  if (status != CalibrationStatus::kOk) calibrationDefaults(board, out);
   return status;
 }
 

@@ -4,30 +4,35 @@
  * record in non-volatile memory, protected by a version and a CRC.
  *
  * The paper names manual tendon zeroing as a main source of error: each servo is jogged until
- * its tendon is just taut and that angle becomes the servo's zero (ServoConfig::zero_deg).
+ * its tendon is just taut and that angle becomes the servo's zero (ServoConfig::zero_deg), kept
+ * in 0.01 deg, the protocol's precision.
  *
- * Record layout at a base address (little-endian, floats IEEE-754 single, so the host can
- * write an image the board reads):
+ * Record layout at a base address (little-endian, so the host can write an image the board
+ * reads):
  *
  *     offset  size  field
  *     0       2     magic "EN" (0x45, 0x4E)
  *     2       1     version (kCalibrationVersion)
  *     3       1     n = number of tendon servos
  *     4       4     PCA9685 oscillator, Hz
- *     8       5n    per servo: zero_deg (float), direction (int8, +1 or -1)
- *     8+5n    2     CRC-16/CCITT-FALSE of bytes 0 .. 8+5n-1
+ *     8       3n    per servo: zero (uint16, 0.01 deg), direction (int8, +1 or -1)
+ *     8+3n    2     CRC-16/CCITT-FALSE of bytes 0 .. 8+3n-1
+ *
+ * Version 1 (firmware 1.0.0) held each zero as an IEEE-754 float (5n bytes per record): such
+ * a record reads as "other version", and the robot file's zeros are used until the next save.
  */
 #ifndef ENDO_CORE_CALIBRATION_H
 #define ENDO_CORE_CALIBRATION_H
 
 #include <stdint.h>
 
+#include "board_config.h"
 #include "robot_config.h"
 
 namespace endo {
 
 /// Layout version of the stored record; bump when the layout changes.
-const uint8_t kCalibrationVersion = 1;
+const uint8_t kCalibrationVersion = 2;
 /// Tendon servos a calibration holds.
 const uint8_t kMaxCalibratedServos = kMaxSegments * kMaxTendons;
 /// Accepted oscillator range: the PCA9685 datasheet's 25 MHz +-, real chips 23-27 MHz.
@@ -38,7 +43,7 @@ const uint32_t kMaxOscillator_hz = 30000000UL;
 struct Calibration {
   uint8_t servo_count;
   uint32_t oscillator_hz;
-  float zero_deg[kMaxCalibratedServos];
+  uint16_t zero_cdeg[kMaxCalibratedServos];  ///< servo angle of the just-taut tendon, 0.01 deg
   int8_t direction[kMaxCalibratedServos];
 };
 
@@ -71,13 +76,13 @@ class ByteStore {
 uint8_t tendonServoCount(const RobotConfig& robot);
 
 /// Bytes the record takes for n servos.
-inline uint16_t calibrationRecordSize(uint8_t n) { return static_cast<uint16_t>(8u + 5u * n + 2u); }
+inline uint16_t calibrationRecordSize(uint8_t n) { return static_cast<uint16_t>(8u + 3u * n + 2u); }
 
 /// The robot file's values: its zeros, directions and oscillator.
-void calibrationDefaults(const RobotConfig& robot, Calibration& out);
+void calibrationDefaults(const BoardConfig& board, Calibration& out);
 
 /// Checks a calibration against the robot (count, zeros within limits, directions, oscillator).
-CalibrationStatus checkCalibration(const Calibration& calibration, const RobotConfig& robot);
+CalibrationStatus checkCalibration(const Calibration& calibration, const BoardConfig& board);
 
 /// Copies a calibration into a robot configuration (zero_deg, direction, oscillator_hz).
 void applyCalibration(const Calibration& calibration, RobotConfig& robot);
@@ -86,7 +91,7 @@ void applyCalibration(const Calibration& calibration, RobotConfig& robot);
  * Reads and checks the record at base. On any failure out holds the robot's defaults, so the
  * caller always gets a safe calibration, and the status says what was wrong.
  */
-CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const RobotConfig& robot,
+CalibrationStatus loadCalibration(const ByteStore& store, uint16_t base, const BoardConfig& board,
                                   Calibration& out);
 
 /// Writes the record at base (with magic, version and CRC).

@@ -25,6 +25,9 @@ const char kTxtRobot[] ENDO_PROGMEM = "bad robot description";
 const char kTxtBus[] ENDO_PROGMEM = "i2c error";
 
 bool within(float x, float lo, float hi) { return x >= lo && x <= hi; }  // false for NaN
+
+// An angle or pulse no servo takes: what a float API call out of every range becomes.
+const int32_t kNever = 0x7FFFFFFFL;
 }  // namespace
 
 // In enum order, in flash: a switch would become a lookup table in RAM on AVR.
@@ -37,8 +40,8 @@ const char* statusText_P(Status status) {
   return readProgmemPointer(&kStatusTexts[i]);
 }
 
-Controller::Controller(const RobotConfig* robot_P, ServoBus& bus, Mapping mapping)
-    : robot_P_(robot_P),
+Controller::Controller(const BoardConfig* board_P, ServoBus& bus, Mapping mapping)
+    : board_P_(board_P),
       bus_(bus),
       calibration_(),
       geometry_(),
@@ -57,31 +60,32 @@ Controller::Controller(const RobotConfig* robot_P, ServoBus& bus, Mapping mappin
       last_clamped_(0),
       bus_errors_(0),
       prescale_(0),
-      max_speed_deg_per_s_(kDefaultMaxSpeed_deg_per_s),
-      servo_speed_deg_per_s_(kDefaultMaxSpeed_deg_per_s),
+      max_speed_cdeg_per_s_(kDefaultMaxSpeed_cdeg_per_s),
+      servo_speed_cdeg_per_s_(kDefaultMaxSpeed_cdeg_per_s),
       duration_ms_(0),
       last_write_ms_(0),
       watchdog_timeout_ms_(0),
       last_feed_ms_(0) {}
 
 ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
-  RobotConfig robot;
-  copyFromProgmem(&robot, robot_P_, sizeof robot);
-  if (robotGeometry(robot, geometry_) != MappingStatus::kOk) return Status::kBadRobot;
-  segment_count_ = robot.segment_count;
-  calibrationDefaults(robot, calibration_);
-  servo_count_ = calibration_.servo_count;
-  if (robot.gripper.channel != kNoChannel && servo_count_ < kMaxServos) ++servo_count_;
-  // The planner never asks a servo for more than the slowest one's no-load speed.
-  servo_speed_deg_per_s_ = 1e6f;
-  for (uint8_t i = 0; i < robot.segment_count; ++i) {
-    for (uint8_t k = 0; k < robot.segments[i].tendon_count; ++k) {
-      const float v = robot.segments[i].tendons[k].servo.speed_deg_per_s;
-      if (v > 0.0f && v < servo_speed_deg_per_s_) servo_speed_deg_per_s_ = v;
-    }
+  BoardConfig board;
+  copyFromProgmem(&board, board_P_, sizeof board);
+  const uint8_t segments = board.geometry.segment_count;
+  if (segments < 1 || segments > kMaxSegments || board.servo_count > kMaxServos ||
+      board.tendon_servo_count > board.servo_count ||
+      board.tendon_servo_count > kMaxCalibratedServos) {
+    return Status::kBadRobot;
   }
-  if (max_speed_deg_per_s_ > servo_speed_deg_per_s_) max_speed_deg_per_s_ = servo_speed_deg_per_s_;
-  prescale_ = pca9685Prescale(calibration_.oscillator_hz, robot.pca9685.frame_hz);
+  geometry_ = board.geometry;
+  segment_count_ = segments;
+  calibrationDefaults(board, calibration_);
+  servo_count_ = board.servo_count;
+  // The planner never asks a servo for more than the slowest one's no-load speed.
+  servo_speed_cdeg_per_s_ = board.servo_speed_cdeg_per_s;
+  if (max_speed_cdeg_per_s_ > servo_speed_cdeg_per_s_) {
+    max_speed_cdeg_per_s_ = servo_speed_cdeg_per_s_;
+  }
+  prescale_ = pca9685Prescale_centihz(calibration_.oscillator_hz, board.frame_centihz);
   updateLines();
   pose_ = FixedPose();
   pose_known_ = true;
@@ -100,21 +104,20 @@ ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
 
 void Controller::updateLines() {
   for (uint8_t s = 0; s < servo_count_; ++s) {
-    ServoConfig servo;
-    servoConfig(s, servo);
+    BoardServo servo;
+    boardServo(s, servo);
     lines_[s] = servoLine(servo);
   }
   ticks_per_pulse_q4_q32_ = ticksPerPulseQ4_q32(calibration_.oscillator_hz, prescale_);
 }
 
-float Controller::pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const {
-  ServoConfig servo;
-  servoConfig(index, servo);
-  const float angle = pulseQ4ToServoAngle_deg(servo, pulse_q4);
+int32_t Controller::pulseToAngle_cdeg(uint8_t index, uint16_t pulse_q4) const {
+  BoardServo servo;
+  boardServo(index, servo);
   // To 0.01 deg, the protocol's precision: a pulse step (1/16 us) is 0.006 deg on ENDO's
   // servos, so an angle typed with two decimals comes back exactly as typed (a zero taken
   // from it in calibration too), and one from a pose is off by at most 0.005 deg.
-  return floorf(angle * 100.0f + 0.5f) / 100.0f;
+  return pulseQ4ToAngle_cdeg(servo, pulse_q4);
 }
 
 void Controller::placeAtRest() {
@@ -123,7 +126,7 @@ void Controller::placeAtRest() {
 }
 
 bool Controller::servoIndex(uint8_t channel, uint8_t& index) const {
-  // The lines keep each servo's channel: no ServoConfig copied from flash per servo.
+  // The lines keep each servo's channel: no description copied from flash per servo.
   for (uint8_t s = 0; s < servo_count_; ++s) {
     if (lines_[s].channel == channel) {
       index = s;
@@ -133,44 +136,21 @@ bool Controller::servoIndex(uint8_t channel, uint8_t& index) const {
   return false;
 }
 
-void Controller::servoConfig(uint8_t index, ServoConfig& out) const {
-  uint8_t s = 0;
-  for (uint8_t i = 0; i < segment_count_; ++i) {
-    uint8_t n;
-    copyFromProgmem(&n, &robot_P_->segments[i].tendon_count, 1);
-    if (index < s + n) {
-      copyFromProgmem(&out, &robot_P_->segments[i].tendons[index - s].servo, sizeof out);
-      out.zero_deg = calibration_.zero_deg[index];
-      out.direction = calibration_.direction[index];
-      return;
-    }
-    s = static_cast<uint8_t>(s + n);
+void Controller::boardServo(uint8_t index, BoardServo& out) const {
+  if (index >= kMaxServos) index = 0;
+  copyFromProgmem(&out, &board_P_->servos[index], sizeof out);
+  if (index < calibration_.servo_count) {
+    out.zero_cdeg = calibration_.zero_cdeg[index];
+    out.direction = calibration_.direction[index];
   }
-  // The gripper, seen as a servo whose limits are its open and closed positions.
-  GripperConfig g;
-  copyFromProgmem(&g, &robot_P_->gripper, sizeof g);
-  out.channel = g.channel;
-  out.direction = 1;
-  out.min_pulse_us = g.min_pulse_us;
-  out.max_pulse_us = g.max_pulse_us;
-  out.range_deg = g.range_deg;
-  out.zero_deg = g.open_deg;
-  out.min_angle_deg = g.open_deg < g.closed_deg ? g.open_deg : g.closed_deg;
-  out.max_angle_deg = g.open_deg < g.closed_deg ? g.closed_deg : g.open_deg;
-  out.pulley_radius_mm = 1.0f;
-  out.speed_deg_per_s = servo_speed_deg_per_s_;
 }
 
-void Controller::loadRobot(RobotConfig& out) const {
-  copyFromProgmem(&out, robot_P_, sizeof out);
-  applyCalibration(calibration_, out);
-}
-
-float Controller::maxBend_rad(uint8_t segment) const {
-  float bend = 0.0f;
-  if (segment < segment_count_)
-    copyFromProgmem(&bend, &robot_P_->segments[segment].max_bend_rad, sizeof bend);
-  return bend;
+uint32_t Controller::segmentLength_um(uint8_t segment) const {
+  uint32_t length = 0;
+  if (segment < segment_count_) {
+    copyFromProgmem(&length, &board_P_->segment_length_um[segment], sizeof length);
+  }
+  return length;
 }
 
 void Controller::beginMove(uint32_t now_ms) {
@@ -183,18 +163,17 @@ void Controller::beginMove(uint32_t now_ms) {
 }
 
 void Controller::startMove(uint32_t now_ms) {
-  float speed = max_speed_deg_per_s_;
-  if (from_rest_ && speed > kStartupSpeed_deg_per_s) speed = kStartupSpeed_deg_per_s;
+  uint32_t speed = max_speed_cdeg_per_s_;
+  if (from_rest_ && speed > kStartupSpeed_cdeg_per_s) speed = kStartupSpeed_cdeg_per_s;
   from_rest_ = false;
-  // The fastest servo's travel in degrees sets the duration (integer until the last step).
+  // The fastest servo's travel in degrees (Q20) sets the duration.
   uint32_t largest_q20 = 0;
   for (uint8_t s = 0; s < servo_count_; ++s) {
     const uint32_t travel_q20 =
         static_cast<uint32_t>(planner_.travel(s)) * lines_[s].deg_per_pulse_q4_q20;
     if (travel_q20 > largest_q20) largest_q20 = travel_q20;
   }
-  const uint32_t d =
-      moveDuration_ms(static_cast<float>(largest_q20) * (1.0f / 1048576.0f), speed, duration_ms_);
+  const uint32_t d = moveDuration_ms(largest_q20, speed, duration_ms_);
   planner_.start(now_ms, d);
   state_ = d > 0 ? MotionState::kMoving : MotionState::kHolding;
   write_pending_ = true;
@@ -274,34 +253,57 @@ Pose Controller::poseRadians() const {
   return pose;
 }
 
-Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_ms) {
-  uint8_t s;
-  if (!servoIndex(channel, s)) return Status::kNoSuchServo;
-  ServoConfig servo;
-  servoConfig(s, servo);
-  if (!within(angle_deg, servo.min_angle_deg, servo.max_angle_deg)) return Status::kOutOfRange;
+Status Controller::moveServo(uint8_t index, uint16_t pulse_q4, uint32_t now_ms) {
   beginMove(now_ms);
-  planner_.setTarget(s, servoAngleToPulseQ4(servo, angle_deg));
-  if (s < calibration_.servo_count) pose_known_ = false;
+  planner_.setTarget(index, pulse_q4);
+  if (index < calibration_.servo_count) pose_known_ = false;
   last_clamped_ = 0;  // a raw command is refused, never clamped
   startMove(now_ms);
   return Status::kOk;
 }
 
-Status Controller::setServoPulse(uint8_t channel, float pulse_us, uint32_t now_ms) {
+Status Controller::setServoAngle_cdeg(uint8_t channel, int32_t angle_cdeg, uint32_t now_ms) {
   uint8_t s;
   if (!servoIndex(channel, s)) return Status::kNoSuchServo;
-  ServoConfig servo;
-  servoConfig(s, servo);
-  if (!within(pulse_us, 0.0f, 5000.0f)) return Status::kOutOfRange;
-  return setServoAngle(channel, pulseToServoAngle_deg(servo, pulse_us), now_ms);
+  BoardServo servo;
+  boardServo(s, servo);
+  if (angle_cdeg < servo.min_cdeg || angle_cdeg > servo.max_cdeg) return Status::kOutOfRange;
+  return moveServo(s, angleToPulseQ4(servo, angle_cdeg), now_ms);
+}
+
+Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_ms) {
+  // Outside +-10^6 deg (or NaN) stands for a value no servo takes; the channel is checked
+  // first either way.
+  const int32_t cdeg = within(angle_deg, -1e6f, 1e6f) ? roundToInt(angle_deg * 100.0f) : kNever;
+  return setServoAngle_cdeg(channel, cdeg, now_ms);
+}
+
+Status Controller::setServoPulseQ4(uint8_t channel, uint32_t pulse_q4, uint32_t now_ms) {
+  uint8_t s;
+  if (!servoIndex(channel, s)) return Status::kNoSuchServo;
+  // The limits' pulses (ServoLine), either way round for a reversed pulse range.
+  const ServoLine& line = lines_[s];
+  const uint16_t low =
+      line.min_pulse_q4 < line.max_pulse_q4 ? line.min_pulse_q4 : line.max_pulse_q4;
+  const uint16_t high =
+      line.min_pulse_q4 < line.max_pulse_q4 ? line.max_pulse_q4 : line.min_pulse_q4;
+  if (pulse_q4 < low || pulse_q4 > high) return Status::kOutOfRange;
+  return moveServo(s, static_cast<uint16_t>(pulse_q4), now_ms);
+}
+
+Status Controller::setServoPulse(uint8_t channel, float pulse_us, uint32_t now_ms) {
+  const uint32_t q4 = within(pulse_us, 0.0f, 4095.0f) ? pulseQ4(pulse_us) : kNever;
+  return setServoPulseQ4(channel, q4, now_ms);
+}
+
+Status Controller::setGripper_cdeg(int32_t angle_cdeg, uint32_t now_ms) {
+  if (!hasGripper()) return Status::kNoGripper;
+  return setServoAngle_cdeg(lines_[calibration_.servo_count].channel, angle_cdeg, now_ms);
 }
 
 Status Controller::setGripper(float angle_deg, uint32_t now_ms) {
   if (!hasGripper()) return Status::kNoGripper;
-  ServoConfig servo;
-  servoConfig(calibration_.servo_count, servo);
-  return setServoAngle(servo.channel, angle_deg, now_ms);
+  return setServoAngle(lines_[calibration_.servo_count].channel, angle_deg, now_ms);
 }
 
 Status Controller::stop(uint32_t now_ms) {
@@ -322,10 +324,17 @@ Status Controller::relax() {
   return ok ? Status::kOk : Status::kBusError;
 }
 
-Status Controller::setMaxSpeed(float deg_per_s) {
-  if (!within(deg_per_s, 0.1f, servo_speed_deg_per_s_)) return Status::kOutOfRange;
-  max_speed_deg_per_s_ = deg_per_s;
+Status Controller::setMaxSpeed_cdeg_per_s(uint32_t cdeg_per_s) {
+  if (cdeg_per_s < kMinSpeed_cdeg_per_s || cdeg_per_s > servo_speed_cdeg_per_s_) {
+    return Status::kOutOfRange;
+  }
+  max_speed_cdeg_per_s_ = cdeg_per_s;
   return Status::kOk;
+}
+
+Status Controller::setMaxSpeed(float deg_per_s) {
+  if (!within(deg_per_s, 0.0f, 1e7f)) return Status::kOutOfRange;
+  return setMaxSpeed_cdeg_per_s(static_cast<uint32_t>(roundToInt(deg_per_s * 100.0f)));
 }
 
 Status Controller::setDuration(uint32_t duration_ms) {
@@ -335,23 +344,23 @@ Status Controller::setDuration(uint32_t duration_ms) {
 }
 
 ENDO_NOINLINE Status Controller::setCalibration(const Calibration& calibration, uint32_t now_ms) {
+  uint32_t frame_centihz;
   {
-    RobotConfig robot;
-    copyFromProgmem(&robot, robot_P_, sizeof robot);
-    if (checkCalibration(calibration, robot) != CalibrationStatus::kOk) return Status::kOutOfRange;
+    BoardConfig board;
+    copyFromProgmem(&board, board_P_, sizeof board);
+    if (checkCalibration(calibration, board) != CalibrationStatus::kOk) return Status::kOutOfRange;
+    frame_centihz = board.frame_centihz;
   }
-  float frame_hz;
-  copyFromProgmem(&frame_hz, &robot_P_->pca9685.frame_hz, sizeof frame_hz);
   bool zeros_changed = false;
   for (uint8_t s = 0; s < kMaxCalibratedServos; ++s) {
-    if (calibration.zero_deg[s] != calibration_.zero_deg[s] ||
+    if (calibration.zero_cdeg[s] != calibration_.zero_cdeg[s] ||
         calibration.direction[s] != calibration_.direction[s]) {
       zeros_changed = true;
     }
   }
   calibration_ = calibration;
   if (zeros_changed) pose_known_ = false;
-  const uint8_t prescale = pca9685Prescale(calibration_.oscillator_hz, frame_hz);
+  const uint8_t prescale = pca9685Prescale_centihz(calibration_.oscillator_hz, frame_centihz);
   bool ok = true;
   if (prescale != prescale_) {
     prescale_ = prescale;
@@ -376,19 +385,22 @@ ENDO_NOINLINE Status Controller::setCalibration(const Calibration& calibration, 
 
 ENDO_NOINLINE CalibrationStatus Controller::readCalibration(const ByteStore& store, uint16_t base,
                                                             Calibration& out) const {
-  RobotConfig robot;
-  loadRobot(robot);
-  return loadCalibration(store, base, robot, out);
+  BoardConfig board;
+  copyFromProgmem(&board, board_P_, sizeof board);
+  return loadCalibration(store, base, board, out);
 }
 
-void Controller::gripperConfig(GripperConfig& out) const {
-  copyFromProgmem(&out, &robot_P_->gripper, sizeof out);
+int32_t Controller::gripperPosition_cdeg(bool open) const {
+  uint16_t position = 0;
+  copyFromProgmem(&position, open ? &board_P_->gripper_open_cdeg : &board_P_->gripper_closed_cdeg,
+                  sizeof position);
+  return position;
 }
 
 ENDO_NOINLINE void Controller::defaultCalibration(Calibration& out) const {
-  RobotConfig robot;
-  copyFromProgmem(&robot, robot_P_, sizeof robot);
-  calibrationDefaults(robot, out);
+  BoardConfig board;
+  copyFromProgmem(&board, board_P_, sizeof board);
+  calibrationDefaults(board, out);
 }
 
 void Controller::setWatchdog(uint32_t timeout_ms, SafeAction action, uint32_t now_ms) {
@@ -403,12 +415,20 @@ void Controller::feedWatchdog(uint32_t now_ms) {
   watchdog_tripped_ = false;
 }
 
+int32_t Controller::servoAngle_cdeg(uint8_t index, uint32_t now_ms) const {
+  return pulseToAngle_cdeg(index, servoPulseQ4(index, now_ms));
+}
+
+int32_t Controller::servoTarget_cdeg(uint8_t index) const {
+  return pulseToAngle_cdeg(index, planner_.target(index));
+}
+
 float Controller::servoAngle_deg(uint8_t index, uint32_t now_ms) const {
-  return pulseToAngle_deg(index, servoPulseQ4(index, now_ms));
+  return static_cast<float>(servoAngle_cdeg(index, now_ms)) / 100.0f;
 }
 
 float Controller::servoTarget_deg(uint8_t index) const {
-  return pulseToAngle_deg(index, planner_.target(index));
+  return static_cast<float>(servoTarget_cdeg(index)) / 100.0f;
 }
 
 uint16_t Controller::servoPulseQ4(uint8_t index, uint32_t now_ms) const {

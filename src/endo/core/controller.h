@@ -24,10 +24,12 @@
  * pulse or gripper command outside the limits is refused with Status::kOutOfRange and changes
  * nothing. Interpolation runs between in-limit points, so no write is ever outside the limits.
  *
- * The robot description is read through a pointer that lives in flash on AVR (progmem.h).
- * What a pose needs of it is kept in RAM in the integer units of the pose path (fixed_point.h):
- * the mapping's geometry and one ServoLine per servo, recomputed at begin() and on every
- * calibration change, so a pose costs no float arithmetic and no copy of the robot.
+ * The robot description is a BoardConfig (board_config.h), read through a pointer that lives
+ * in flash on AVR (progmem.h), in the board's integer units. What a pose needs of it is kept in
+ * RAM: the mapping's geometry and one ServoLine per servo, recomputed at begin() and on every
+ * calibration change, so a pose costs no copy of the robot. The integer calls (_cdeg, Q4,
+ * FixedPose) compute without float; the float ones are conveniences for sketches, which pay
+ * for the float library only when they use them.
  */
 #ifndef ENDO_CORE_CONTROLLER_H
 #define ENDO_CORE_CONTROLLER_H
@@ -35,6 +37,7 @@
 #include <stdint.h>
 
 #include "actuation.h"
+#include "board_config.h"
 #include "calibration.h"
 #include "mapping.h"
 #include "motion_planner.h"
@@ -79,10 +82,12 @@ enum class SafeAction : uint8_t { kHold = 0, kRelax };
 /// What update() did, for the caller to report.
 enum class Event : uint8_t { kNone = 0, kArrived, kWatchdog, kBusError };
 
-/// Default speed limit of the fastest servo in a move.
-const float kDefaultMaxSpeed_deg_per_s = 60.0f;
-/// Speed limit of the first move out of Relaxed (from the assumed rest pose).
-const float kStartupSpeed_deg_per_s = 20.0f;
+/// Default speed limit of the fastest servo in a move, centidegrees per second (60 deg/s).
+const uint32_t kDefaultMaxSpeed_cdeg_per_s = 6000;
+/// Speed limit of the first move out of Relaxed (from the assumed rest pose): 20 deg/s.
+const uint32_t kStartupSpeed_cdeg_per_s = 2000;
+/// Lowest speed limit a move may be given: 0.1 deg/s.
+const uint32_t kMinSpeed_cdeg_per_s = 10;
 /// Interval between writes during a move: one PCA9685 frame at 50 Hz.
 const uint8_t kUpdatePeriod_ms = 20;
 /// Longest duration a move may be asked to take.
@@ -92,11 +97,12 @@ const uint32_t kMaxDuration_ms = 600000UL;
 class Controller {
  public:
   /**
-   * @param robot_P robot description; on AVR it must be declared ENDO_PROGMEM (flash)
+   * @param board_P robot description in the board's units (e.g. the kEndoBoard a generated
+   *                header defines); on AVR it must be declared ENDO_PROGMEM (flash)
    * @param bus     PWM output
    * @param mapping initial tendon mapping
    */
-  Controller(const RobotConfig* robot_P, ServoBus& bus, Mapping mapping = Mapping::kPaper);
+  Controller(const BoardConfig* board_P, ServoBus& bus, Mapping mapping = Mapping::kPaper);
 
   /**
    * Starts Relaxed with the robot file's calibration: sets the PCA9685 prescaler and switches
@@ -122,11 +128,17 @@ class Controller {
   Status setPose(const Pose& pose, uint32_t now_ms);
   /// Moves one segment, keeping the others' commanded configuration.
   Status setSegment(uint8_t segment, float theta1_rad, float theta2_rad, uint32_t now_ms);
-  /// Moves one servo (by PCA9685 channel) to an angle; refused outside its limits.
+  /// Moves one servo (by PCA9685 channel) to an angle in 0.01 deg; refused outside its limits.
+  Status setServoAngle_cdeg(uint8_t channel, int32_t angle_cdeg, uint32_t now_ms);
+  /// Moves one servo (by PCA9685 channel) to an angle, rounded to 0.01 deg.
   Status setServoAngle(uint8_t channel, float angle_deg, uint32_t now_ms);
-  /// Moves one servo to a pulse width; refused when the pulse is outside its limits.
+  /// Moves one servo to a pulse width in 1/16 us; refused outside the pulses of its limits.
+  Status setServoPulseQ4(uint8_t channel, uint32_t pulse_q4, uint32_t now_ms);
+  /// Moves one servo to a pulse width, rounded to 1/16 us.
   Status setServoPulse(uint8_t channel, float pulse_us, uint32_t now_ms);
-  /// Moves the gripper; refused outside [open_deg, closed_deg].
+  /// Moves the gripper to an angle in 0.01 deg; refused outside [open_deg, closed_deg].
+  Status setGripper_cdeg(int32_t angle_cdeg, uint32_t now_ms);
+  /// Moves the gripper, rounded to 0.01 deg.
   Status setGripper(float angle_deg, uint32_t now_ms);
   /// Stops every servo where it is now and holds there (written at once).
   Status stop(uint32_t now_ms);
@@ -137,9 +149,15 @@ class Controller {
 
   void setMapping(Mapping mapping) { mapping_ = mapping; }
   Mapping mapping() const { return mapping_; }
-  /// Speed limit (deg/s) of the fastest servo, (0, servo no-load speed]; later moves only.
+  /**
+   * Speed limit of the fastest servo in 0.01 deg/s, [kMinSpeed_cdeg_per_s, the slowest
+   * servo's no-load speed]; later moves only.
+   */
+  Status setMaxSpeed_cdeg_per_s(uint32_t cdeg_per_s);
+  uint32_t maxSpeed_cdeg_per_s() const { return max_speed_cdeg_per_s_; }
+  /// Speed limit in deg/s, rounded to 0.01 deg/s.
   Status setMaxSpeed(float deg_per_s);
-  float maxSpeed() const { return max_speed_deg_per_s_; }
+  float maxSpeed() const { return static_cast<float>(max_speed_cdeg_per_s_) / 100.0f; }
   /// Minimum duration of later moves, 0..kMaxDuration_ms (0: as fast as the speed allows).
   Status setDuration(uint32_t duration_ms);
   uint32_t duration() const { return duration_ms_; }
@@ -153,8 +171,8 @@ class Controller {
    * following setCalibration() does not stack a second one on the Uno's 2 KB.
    */
   CalibrationStatus readCalibration(const ByteStore& store, uint16_t base, Calibration& out) const;
-  /// The gripper's configuration (open and closed positions, pulses).
-  void gripperConfig(GripperConfig& out) const;
+  /// The gripper's open (or closed) position, 0.01 deg.
+  int32_t gripperPosition_cdeg(bool open) const;
   /// The robot file's calibration (what begin() starts with).
   void defaultCalibration(Calibration& out) const;
 
@@ -194,13 +212,17 @@ class Controller {
   bool hasGripper() const { return servo_count_ > calibration_.servo_count; }
   /// Servo index of a PCA9685 channel; false when no servo uses it.
   bool servoIndex(uint8_t channel, uint8_t& index) const;
-  /// A servo's calibrated configuration (the gripper as a servo limited to open..closed).
-  void servoConfig(uint8_t index, ServoConfig& out) const;
-  /// The whole robot, calibrated (about 530 bytes: keep it on the stack briefly).
-  void loadRobot(RobotConfig& out) const;
-  /// A servo's present commanded angle (interpolated during a move), to 0.01 deg.
+  /// A servo's calibrated description (the gripper as a servo limited to open..closed).
+  void boardServo(uint8_t index, BoardServo& out) const;
+  /// Backbone length of a segment, um (0 for no such segment).
+  uint32_t segmentLength_um(uint8_t segment) const;
+  /// A servo's present commanded angle (interpolated during a move), 0.01 deg.
+  int32_t servoAngle_cdeg(uint8_t index, uint32_t now_ms) const;
+  /// A servo's target angle, 0.01 deg (an angle typed with two decimals comes back exact).
+  int32_t servoTarget_cdeg(uint8_t index) const;
+  /// servoAngle_cdeg in degrees.
   float servoAngle_deg(uint8_t index, uint32_t now_ms) const;
-  /// A servo's target angle, to 0.01 deg (an angle typed with two decimals comes back exact).
+  /// servoTarget_cdeg in degrees.
   float servoTarget_deg(uint8_t index) const;
   /// A servo's present on-time ticks.
   uint16_t servoTicks(uint8_t index, uint32_t now_ms) const;
@@ -208,8 +230,8 @@ class Controller {
   uint16_t servoPulseQ4(uint8_t index, uint32_t now_ms) const;
   /// Prescale in use.
   uint8_t prescale() const { return prescale_; }
-  /// Largest theta2 of a segment.
-  float maxBend_rad(uint8_t segment) const;
+  /// Largest theta2 of a segment, radians.
+  float maxBend_rad(uint8_t segment) const { return radiansFromBinary(maxBend(segment)); }
   /// Largest theta2 of a segment in binary angles (0 for no such segment).
   int32_t maxBend(uint8_t segment) const {
     return segment < segment_count_ ? geometry_.segments[segment].max_bend : 0;
@@ -221,10 +243,11 @@ class Controller {
   void startMove(uint32_t now_ms);
   bool write(uint32_t progress_q16);
   void updateLines();
-  float pulseToAngle_deg(uint8_t index, uint16_t pulse_q4) const;
+  Status moveServo(uint8_t index, uint16_t pulse_q4, uint32_t now_ms);
+  int32_t pulseToAngle_cdeg(uint8_t index, uint16_t pulse_q4) const;
   void placeAtRest();
 
-  const RobotConfig* robot_P_;
+  const BoardConfig* board_P_;
   ServoBus& bus_;
   Calibration calibration_;
   RobotGeometry geometry_;
@@ -244,8 +267,8 @@ class Controller {
   uint8_t last_clamped_;
   uint8_t bus_errors_;
   uint8_t prescale_;
-  float max_speed_deg_per_s_;
-  float servo_speed_deg_per_s_;
+  uint32_t max_speed_cdeg_per_s_;
+  uint32_t servo_speed_cdeg_per_s_;
   uint32_t duration_ms_;
   uint32_t last_write_ms_;
   uint32_t watchdog_timeout_ms_;

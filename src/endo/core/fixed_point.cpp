@@ -262,7 +262,11 @@ bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out) {
   return true;
 }
 
-float degreesFromBinary(int32_t angle) { return static_cast<float>(angle) * (360.0f / 65536.0f); }
+int32_t centidegreesFromBinary(int32_t angle) {
+  // 36000 / 65536 = 1125 / 2048, rounded on the magnitude: halves away from zero.
+  if (angle < 0) return -centidegreesFromBinary(-angle);
+  return static_cast<int32_t>((static_cast<uint32_t>(angle) * 1125UL + 1024UL) >> 11);
+}
 
 float radiansFromBinary(int32_t angle) { return static_cast<float>(angle) / kBinaryPerRad; }
 

@@ -57,8 +57,12 @@ int32_t binaryFromRadians(float angle_rad);
  */
 bool binaryFromDegrees(int32_t mantissa, uint8_t decimals, int32_t& out);
 
-/// Degrees of a signed binary-angle count.
-float degreesFromBinary(int32_t angle);
+/**
+ * Centidegrees (0.01 deg) of a signed binary-angle count, rounded to nearest (halves away from
+ * zero). A binary step is 0.0055 deg, under half a centidegree: an angle typed with two decimals
+ * and rounded to binary comes back exactly as typed. For |angle| below 2^20 (16 turns).
+ */
+int32_t centidegreesFromBinary(int32_t angle);
 
 /// Radians of a signed binary-angle count.
 float radiansFromBinary(int32_t angle);

@@ -4,21 +4,32 @@
 
 namespace endo {
 
-namespace {
-// Peak speed of smoothstep relative to its mean (ds/du at u = 1/2).
-const float kSmoothstepPeak = 1.5f;
-}  // namespace
-
-float smoothstep(float u) {
-  if (u <= 0.0f) return 0.0f;
-  if (u >= 1.0f) return 1.0f;
-  return u * u * (3.0f - 2.0f * u);
+uint32_t smoothstepQ16(uint32_t u) {
+  if (u >= kProgressDone) return kProgressDone;
+  // The curve is symmetric, s(1 - u) = 1 - s(u): compute the lower half only.
+  if (u > kProgressDone / 2) return kProgressDone - smoothstepQ16(kProgressDone - u);
+  // 3u^2 - 2u^3 is u^2 (3 - 2u): in Q16, a = u^2 (at most 2^30) times b = 3 * 2^16 - 2u (18
+  // bits) over 2^32, rounded once (so the result never decreases). The 48-bit product is
+  // taken in 32-bit pieces, a = ah 2^16 + al and b = bh 2^16 + bl:
+  //   a b = (ah b + al bh) 2^16 + al bl, and ah b + al bh < 2^32 for u <= 2^15.
+  const uint32_t a = u * u;
+  const uint32_t b = 3u * kProgressDone - 2u * u;
+  const uint32_t ah = a >> 16;
+  const uint32_t al = a & 0xFFFFu;
+  const uint32_t high = ah * b + al * (b >> 16);
+  return (high + ((al * (b & 0xFFFFu)) >> 16) + 0x8000u) >> 16;
 }
 
-uint32_t moveDuration_ms(float travel_deg, float max_speed_deg_s, uint32_t min_duration_ms) {
+uint32_t moveDuration_ms(uint32_t travel_deg_q20, uint32_t max_speed_cdeg_per_s,
+                         uint32_t min_duration_ms) {
   uint32_t duration = 0;
-  if (max_speed_deg_s > 0.0f && travel_deg > 0.0f) {
-    duration = static_cast<uint32_t>(kSmoothstepPeak * travel_deg * 1000.0f / max_speed_deg_s) + 1u;
+  if (max_speed_cdeg_per_s > 0 && travel_deg_q20 > 0) {
+    // Smoothstep peaks at 1.5 times its mean speed: 1.5 travel / speed, in ms, is
+    // travel_q20 / 2^20 * 1500 * 100 / speed_cdeg = (travel_q20 * 9375 / 2^16) / speed_cdeg.
+    if (travel_deg_q20 > 0x7FFFFFFFUL) travel_deg_q20 = 0x7FFFFFFFUL;
+    const uint32_t scaled =
+        static_cast<uint32_t>(mulShift16(static_cast<int32_t>(travel_deg_q20), 9375));
+    duration = scaled / max_speed_cdeg_per_s + 1u;
   }
   return duration < min_duration_ms ? min_duration_ms : duration;
 }
@@ -58,9 +69,16 @@ uint32_t MotionPlanner::progress(uint32_t now_ms) const {
   if (duration_ms_ == 0) return kProgressDone;
   const uint32_t elapsed = now_ms - start_ms_;
   if (elapsed >= duration_ms_) return kProgressDone;
-  if (elapsed == 0) return 0;  // the first write of a move: no float work
-  const float s = smoothstep(static_cast<float>(elapsed) / static_cast<float>(duration_ms_));
-  return static_cast<uint32_t>(roundToInt(s * 65536.0f));
+  if (elapsed == 0) return 0;  // the first write of a move
+  // u = elapsed / duration in Q16, with both scaled below 2^16 first so that the shifted
+  // numerator fits 32 bits (moves up to 65 s lose nothing; longer ones keep 15 bits).
+  uint32_t duration = duration_ms_;
+  uint32_t done = elapsed;
+  while (duration > 0xFFFFUL) {
+    duration >>= 1;
+    done >>= 1;
+  }
+  return smoothstepQ16((done << 16) / duration);
 }
 
 bool MotionPlanner::moving(uint32_t now_ms) const {

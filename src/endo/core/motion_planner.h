@@ -87,15 +87,17 @@ class MotionPlanner {
   uint32_t duration_ms_;
 };
 
-/// Smoothstep 3u^2 - 2u^3 of u clamped to [0, 1].
-float smoothstep(float u);
+/// Smoothstep 3u^2 - 2u^3 in Q16 of u in Q16 (u >= 65536 gives 65536), rounded to nearest.
+uint32_t smoothstepQ16(uint32_t u);
 
 /**
- * Duration of a move whose fastest servo turns travel_deg: smoothstep peaks at 1.5 times its
- * mean speed, so it lasts at least 1.5 travel / max_speed (rounded up, +1 ms so that a tiny
- * move never lasts 0 ms), and at least min_duration_ms. 0 when nothing moves.
+ * Duration of a move whose fastest servo turns travel_deg_q20 / 2^20 degrees: smoothstep
+ * peaks at 1.5 times its mean speed, so it lasts at least 1.5 travel / max_speed (truncated,
+ * +1 ms so that a tiny move never lasts 0 ms), and at least min_duration_ms. 0 when nothing
+ * moves. Speed in centidegrees per second.
  */
-uint32_t moveDuration_ms(float travel_deg, float max_speed_deg_s, uint32_t min_duration_ms);
+uint32_t moveDuration_ms(uint32_t travel_deg_q20, uint32_t max_speed_cdeg_per_s,
+                         uint32_t min_duration_ms);
 
 }  // namespace endo
 

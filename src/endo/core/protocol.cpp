@@ -69,7 +69,19 @@ const char kBytes[] ENDO_PROGMEM = " bytes";
 const char kDefaults[] ENDO_PROGMEM = "defaults";
 const char kSpace[] ENDO_PROGMEM = " ";
 
-bool isInteger(float x) { return floorf(x) == x; }
+// Bounds on typed values that only keep the arithmetic in range (the controller checks the
+// servo's own limits): +-10^6 deg, pulses to 4095 us (in 0.01 us), speeds to 10^6 deg/s.
+const int32_t kAnyAngle_cdeg = 100000000L;
+const int32_t kMaxPulse_cus = 409500L;
+const int32_t kAnySpeed_cdeg_per_s = 100000000L;
+// Largest step of "cal jog": 30 deg.
+const int32_t kMaxJog_cdeg = 3000;
+
+// Tenths of a value in hundredths, rounded (halves away from zero): limits and speeds are
+// printed to one decimal.
+int32_t tenths(int32_t hundredths) {
+  return hundredths < 0 ? -((5 - hundredths) / 10) : (hundredths + 5) / 10;
+}
 
 char hexDigit(uint8_t nibble) {
   return static_cast<char>(nibble < 10 ? '0' + nibble : 'A' - 10 + nibble);
@@ -83,11 +95,6 @@ namespace {
 // 630 cycles and pulls in the library's divider; at most 9 subtractions per digit cost less.
 const uint32_t kPow10[10] ENDO_PROGMEM = {
     1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL, 10000UL, 1000UL, 100UL, 10UL, 1UL};
-
-const char kNan[] ENDO_PROGMEM = "nan";
-const char kInf[] ENDO_PROGMEM = "inf";
-const uint32_t kBits1e9 = 0x4E6E6B28UL;  // 1e9f
-const uint32_t kBits4e9 = 0x4F6E6B28UL;  // 4e9f
 
 uint32_t readPow10(const uint32_t* p_P) {
 #if defined(__AVR__)
@@ -120,43 +127,32 @@ uint8_t formatFixed(uint32_t value, uint8_t decimals, char* buf) {
 
 uint8_t formatUint(uint32_t value, char* buf) { return formatFixed(value, 0, buf); }
 
-uint8_t formatFloat(float value, uint8_t decimals, char* buf) {
-  // The tests on the value are done on its IEEE-754 bits: for floats of one sign their order
-  // is the order of the bits as integers, and an integer compare needs no library call.
-  uint32_t bits;
-  memcpy(&bits, &value, sizeof bits);
-  char* out = buf;
-  const char* special_P = kNan;
-  if ((bits & 0x7FFFFFFFUL) <= 0x7F800000UL) {  // not NaN
-    if (bits & 0x80000000UL) {
-      *out++ = '-';
-      bits &= 0x7FFFFFFFUL;
-      memcpy(&value, &bits, sizeof value);
-    }
-    special_P = kInf;
-    if (bits < kBits1e9) {
-      if (decimals > 4) decimals = 4;
-      // Round once in fixed point so that 0.995 with 2 decimals prints 1.00, never 0.100.
-      const float scaled = value * static_cast<float>(readPow10(&kPow10[9 - decimals])) + 0.5f;
-      memcpy(&bits, &scaled, sizeof bits);
-      uint8_t zeros = 0;
-      uint32_t fixed;
-      if (bits >= kBits4e9) {  // too large for 32 bits with its decimals: whole part, zeros
-        fixed = static_cast<uint32_t>(value);
-        zeros = decimals;
-        decimals = 0;
-      } else {
-        fixed = static_cast<uint32_t>(scaled);
-        if (fixed == 0) out = buf;  // no "-0.00"
-      }
-      out += formatFixed(fixed, decimals, out);
-      if (zeros) *out++ = '.';
-      for (; zeros > 0; --zeros) *out++ = '0';
-      return static_cast<uint8_t>(out - buf);
-    }
+uint8_t formatDecimal(int32_t value, uint8_t decimals, char* buf) {
+  uint8_t n = 0;
+  uint32_t magnitude = static_cast<uint32_t>(value);
+  if (value < 0) {
+    buf[n++] = '-';
+    magnitude = 0u - magnitude;  // also right for the most negative value
   }
-  for (uint8_t i = 0; i < 3; ++i) *out++ = readProgmemChar(special_P + i);
-  return static_cast<uint8_t>(out - buf);
+  return static_cast<uint8_t>(n + formatFixed(magnitude, decimals, buf + n));
+}
+
+bool scaleDecimal(const Decimal& number, uint8_t decimals, int32_t& out) {
+  uint32_t magnitude = static_cast<uint32_t>(number.mantissa);
+  const bool negative = number.mantissa < 0;
+  if (negative) magnitude = 0u - magnitude;
+  uint8_t have = number.decimals;
+  for (; have < decimals; ++have) {  // more digits wanted: times ten, while it fits
+    if (magnitude > 214748364UL) return false;
+    magnitude *= 10u;
+  }
+  if (have > decimals) {  // fewer: one division by the power of ten, rounded once
+    const uint32_t p = readPow10(&kPow10[9 - (have - decimals)]);
+    magnitude = (magnitude + p / 2u) / p;
+  }
+  if (magnitude > 0x7FFFFFFFUL) return false;
+  out = negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude);
+  return true;
 }
 
 // --- Line assembly -----------------------------------------------------------------------
@@ -217,9 +213,9 @@ void Protocol::putUint(uint32_t value) {
   put(buf, formatUint(value, buf));
 }
 
-void Protocol::putFloat(float value, uint8_t decimals) {
+void Protocol::putDecimal(int32_t value, uint8_t decimals) {
   char buf[16];
-  put(buf, formatFloat(value, decimals, buf));
+  put(buf, formatDecimal(value, decimals, buf));
 }
 
 void Protocol::putKeyUint(const char* key_P, uint32_t value) {
@@ -227,9 +223,9 @@ void Protocol::putKeyUint(const char* key_P, uint32_t value) {
   putUint(value);
 }
 
-void Protocol::putKeyFloat(const char* key_P, float value, uint8_t decimals) {
+void Protocol::putKeyDecimal(const char* key_P, int32_t value, uint8_t decimals) {
   putP(key_P);
-  putFloat(value, decimals);
+  putDecimal(value, decimals);
 }
 
 void Protocol::putDir(int8_t direction) {
@@ -304,35 +300,41 @@ bool Protocol::needFields(const Command& cmd, uint8_t n) {
   return false;
 }
 
-bool Protocol::numberField(const Command& cmd, uint8_t i, float& out) {
+bool Protocol::decimalField(const Command& cmd, uint8_t i, uint8_t decimals, int32_t lo, int32_t hi,
+                            int32_t& out) {
+  const uint8_t field = static_cast<uint8_t>(i + 1);
   if (!cmd.isNumber(i)) {
-    failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
+    failParse(ParseError::kBadNumber, field);
     return false;
   }
-  out = decimalValue(cmd.fields[i].number);
+  int32_t value;
+  if (!scaleDecimal(cmd.fields[i].number, decimals, value) || value < lo || value > hi) {
+    failRange(field);
+    return false;
+  }
+  out = value;
   return true;
 }
 
-bool Protocol::intField(const Command& cmd, uint8_t i, float lo, float hi, int32_t& out) {
-  float x;
-  if (!numberField(cmd, i, x)) return false;
-  if (!isInteger(x)) {
-    failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
-    return false;
+bool Protocol::intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out) {
+  // An integer may be typed with zero decimals ("12.0"), not with a fraction ("12.5").
+  if (cmd.isNumber(i) && cmd.fields[i].number.decimals > 0) {
+    const Decimal& number = cmd.fields[i].number;
+    const uint32_t p = readPow10(&kPow10[9 - number.decimals]);
+    // At most 9 digits: the magnitude fits 32 bits either way round.
+    const uint32_t magnitude =
+        static_cast<uint32_t>(number.mantissa < 0 ? -number.mantissa : number.mantissa);
+    if (magnitude % p != 0) {
+      failParse(ParseError::kBadNumber, static_cast<uint8_t>(i + 1));
+      return false;
+    }
   }
-  if (!(x >= lo && x <= hi)) {
-    failRange(static_cast<uint8_t>(i + 1));
-    return false;
-  }
-  // Without decimals the mantissa is the integer itself, exactly (a float rounds above 2^24).
-  const Decimal& number = cmd.fields[i].number;
-  out = number.decimals == 0 ? number.mantissa : static_cast<int32_t>(x);
-  return true;
+  return decimalField(cmd, i, 0, lo, hi, out);
 }
 
 bool Protocol::channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index) {
   int32_t ch;
-  if (!intField(cmd, i, 0.0f, 15.0f, ch)) return false;
+  if (!intField(cmd, i, 0, 15, ch)) return false;
   channel = static_cast<uint8_t>(ch);
   if (!controller_.servoIndex(channel, index)) {
     failStatus(Status::kNoSuchServo, static_cast<uint8_t>(i + 1));
@@ -492,8 +494,8 @@ void Protocol::putBends(uint8_t first, uint8_t last) {
   beginReply(true);
   const FixedPose& pose = controller_.pose();
   for (uint8_t i = first; i <= last; ++i) {
-    putKeyFloat(kSpace, degreesFromBinary(pose.theta1[i]), 2);
-    putKeyFloat(kSpace, degreesFromBinary(pose.theta2[i]), 2);
+    putKeyDecimal(kSpace, centidegreesFromBinary(pose.theta1[i]), 2);
+    putKeyDecimal(kSpace, centidegreesFromBinary(pose.theta2[i]), 2);
   }
   endReply();
 }
@@ -509,7 +511,7 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
   uint8_t offset = 0;
   if (cmd.id != CommandId::kPose) {
     int32_t segment;
-    if (!intField(cmd, 0, 0.0f, static_cast<float>(n - 1), segment)) return;
+    if (!intField(cmd, 0, 0, n - 1, segment)) return;
     first = last = static_cast<uint8_t>(segment);
     offset = 1;
   }
@@ -526,12 +528,10 @@ ENDO_NOINLINE void Protocol::doPose(const Command& cmd, uint32_t now_ms) {
 }
 
 // "ok angle=A target=T": the start of the answer to "servo CH" and "gripper".
-float Protocol::putAngles(uint8_t index, uint32_t now_ms) {
-  const float angle = controller_.servoAngle_deg(index, now_ms);
+void Protocol::putAngles(uint8_t index, uint32_t now_ms) {
   beginReply(true);
-  putKeyFloat(kAngle, angle, 2);
-  putKeyFloat(kTarget, controller_.servoTarget_deg(index), 2);
-  return angle;
+  putKeyDecimal(kAngle, controller_.servoAngle_cdeg(index, now_ms), 2);
+  putKeyDecimal(kTarget, controller_.servoTarget_cdeg(index), 2);
 }
 
 ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool pulse) {
@@ -539,18 +539,24 @@ ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool p
   uint8_t index;
   if (!channelField(cmd, 0, channel, index)) return;
   if (cmd.field_count == 1) {
-    const float angle = putAngles(index, now_ms);
-    ServoConfig servo;
-    controller_.servoConfig(index, servo);
-    putKeyFloat(kPulse, servoAngleToPulse_us(servo, angle), 1);
+    putAngles(index, now_ms);
+    // The pulse on the output, 1/16 us, to 0.1 us.
+    const int32_t pulse_q4 = controller_.servoPulseQ4(index, now_ms);
+    putKeyDecimal(kPulse, (pulse_q4 * 10 + 8) / 16, 1);
     putKeyUint(kTicks, controller_.servoTicks(index, now_ms));
     endReply();
     return;
   }
-  float value;
-  if (!numberField(cmd, 1, value)) return;
-  putMove(pulse ? controller_.setServoPulse(channel, value, now_ms)
-                : controller_.setServoAngle(channel, value, now_ms),
+  // An angle to 0.01 deg; a pulse to 0.01 us, then to 1/16 us. The controller refuses what
+  // is outside the servo's limits; the bounds here only keep the arithmetic in range.
+  int32_t value;
+  if (!decimalField(cmd, 1, 2, pulse ? 0 : -kAnyAngle_cdeg, pulse ? kMaxPulse_cus : kAnyAngle_cdeg,
+                    value)) {
+    return;
+  }
+  putMove(pulse ? controller_.setServoPulseQ4(
+                      channel, static_cast<uint32_t>((value * 16 + 50) / 100), now_ms)
+                : controller_.setServoAngle_cdeg(channel, value, now_ms),
           2);
 }
 
@@ -565,15 +571,13 @@ ENDO_NOINLINE void Protocol::doGripper(const Command& cmd, uint32_t now_ms) {
     endReply();
     return;
   }
-  float angle;
+  int32_t angle;
   if (cmd.fields[0].word == Word::kOpen || cmd.fields[0].word == Word::kClose) {
-    GripperConfig gripper;
-    controller_.gripperConfig(gripper);
-    angle = cmd.fields[0].word == Word::kOpen ? gripper.open_deg : gripper.closed_deg;
-  } else if (!numberField(cmd, 0, angle)) {
+    angle = controller_.gripperPosition_cdeg(cmd.fields[0].word == Word::kOpen);
+  } else if (!decimalField(cmd, 0, 2, -kAnyAngle_cdeg, kAnyAngle_cdeg, angle)) {
     return;
   }
-  putMove(controller_.setGripper(angle, now_ms), 1);
+  putMove(controller_.setGripper_cdeg(angle, now_ms), 1);
 }
 
 ENDO_NOINLINE void Protocol::doLimits(const Command& cmd) {
@@ -586,12 +590,12 @@ ENDO_NOINLINE void Protocol::doLimits(const Command& cmd) {
   }
   beginReply(true);
   for (uint8_t s = first; s <= last; ++s) {
-    ServoConfig servo;
-    controller_.servoConfig(s, servo);
+    BoardServo servo;
+    controller_.boardServo(s, servo);
     putKeyUint(kCh, servo.channel);
-    putKeyFloat(kMin, servo.min_angle_deg, 1);
-    putKeyFloat(kMax, servo.max_angle_deg, 1);
-    putKeyFloat(kZero, servo.zero_deg, 2);
+    putKeyDecimal(kMin, tenths(servo.min_cdeg), 1);
+    putKeyDecimal(kMax, tenths(servo.max_cdeg), 1);
+    putKeyDecimal(kZero, servo.zero_cdeg, 2);
     putDir(servo.direction);
   }
   endReply();
@@ -607,7 +611,7 @@ void Protocol::doStatus(uint32_t now_ms) {
                                      : (state == MotionState::kHolding ? kHolding : kRelaxed));
   putP(kMapping);
   putP(mappingName_P());
-  putKeyFloat(kSpeed, controller_.maxSpeed(), 1);
+  putKeyDecimal(kSpeed, tenths(static_cast<int32_t>(controller_.maxSpeed_cdeg_per_s())), 1);
   putKeyUint(kDuration, controller_.duration());
   // time left in the move, for a program that waits for arrival
   putKeyUint(kRemaining, controller_.remaining_ms(now_ms));
@@ -690,10 +694,7 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   if (sub == Word::kOsc) {
     if (!needFields(cmd, 2)) return;
     int32_t hz;
-    if (!intField(cmd, 1, static_cast<float>(kMinOscillator_hz),
-                  static_cast<float>(kMaxOscillator_hz), hz)) {
-      return;
-    }
+    if (!intField(cmd, 1, kMinOscillator_hz, kMaxOscillator_hz, hz)) return;
     calibration.oscillator_hz = static_cast<uint32_t>(hz);
     if (!applyCalibration(calibration, now_ms, 2)) return;
     beginReply(true);
@@ -717,49 +718,46 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
     fail(kNotTendon, 2);
     return;
   }
-  const float target = controller_.servoTarget_deg(index);
+  const int32_t target = controller_.servoTarget_cdeg(index);
   if (sub == Word::kShow) {
     if (!needFields(cmd, 2)) return;
     beginReply(true);
     putKeyUint(kCh, channel);
-    putKeyFloat(kZero, calibration.zero_deg[index], 2);
+    putKeyDecimal(kZero, calibration.zero_cdeg[index], 2);
     putDir(calibration.direction[index]);
-    putKeyFloat(kAngle, target, 2);
+    putKeyDecimal(kAngle, target, 2);
     endReply();
     return;
   }
   if (sub == Word::kZero) {
-    float zero = target;
-    if (cmd.field_count == 3 && !numberField(cmd, 2, zero)) return;
-    calibration.zero_deg[index] = zero;
+    int32_t zero = target;
+    // Servo angles are 0..360 deg; the controller checks the servo's own limits.
+    if (cmd.field_count == 3 && !decimalField(cmd, 2, 2, 0, 36000, zero)) return;
+    calibration.zero_cdeg[index] = static_cast<uint16_t>(zero);
     if (!applyCalibration(calibration, now_ms, 3)) return;
     beginReply(true);
-    putKeyFloat(kZero, zero, 2);
+    putKeyDecimal(kZero, zero, 2);
     endReply();
     return;
   }
   // jog and dir take exactly one more field (the parser allows at most 3)
   if (!needFields(cmd, 3)) return;
   if (sub == Word::kJog) {
-    float delta;
-    if (!numberField(cmd, 2, delta)) return;
-    if (!(delta >= -30.0f && delta <= 30.0f)) {  // a jog is a small step
-      failRange(3);
-      return;
-    }
-    const float angle = target + delta;
-    const Status status = controller_.setServoAngle(channel, angle, now_ms);
+    int32_t delta;
+    if (!decimalField(cmd, 2, 2, -kMaxJog_cdeg, kMaxJog_cdeg, delta)) return;  // a small step
+    const int32_t angle = target + delta;
+    const Status status = controller_.setServoAngle_cdeg(channel, angle, now_ms);
     if (status != Status::kOk) {
       failStatus(status, 3);
       return;
     }
     beginReply(true);
-    putKeyFloat(kAngle, angle, 2);
+    putKeyDecimal(kAngle, angle, 2);
     endReply();
     return;
   }
   int32_t dir;
-  if (!intField(cmd, 2, -1.0f, 1.0f, dir)) return;
+  if (!intField(cmd, 2, -1, 1, dir)) return;
   if (dir == 0) {
     failRange(3);
     return;
@@ -793,7 +791,7 @@ void Protocol::doWatchdog(const Command& cmd, uint32_t now_ms) {
       return;
     }
     int32_t ms;
-    if (!intField(cmd, 0, 50.0f, 60000.0f, ms)) return;
+    if (!intField(cmd, 0, 50, 60000, ms)) return;
     timeout = static_cast<uint32_t>(ms);
     if (cmd.field_count == 2) {
       if (cmd.isWord(1, Word::kRelax)) {
@@ -815,7 +813,7 @@ ENDO_NOINLINE void Protocol::doSetting(const Command& cmd) {
   if (cmd.field_count == 0) {
     beginOkSpace();
     if (id == CommandId::kSpeed) {
-      putFloat(controller_.maxSpeed(), 1);
+      putDecimal(tenths(static_cast<int32_t>(controller_.maxSpeed_cdeg_per_s())), 1);
     } else if (id == CommandId::kDuration) {
       putUint(controller_.duration());
     } else {
@@ -825,15 +823,15 @@ ENDO_NOINLINE void Protocol::doSetting(const Command& cmd) {
     return;
   }
   if (id == CommandId::kSpeed) {
-    float speed;
-    if (!numberField(cmd, 0, speed)) return;
-    if (controller_.setMaxSpeed(speed) != Status::kOk) {
+    int32_t speed;
+    if (!decimalField(cmd, 0, 2, 0, kAnySpeed_cdeg_per_s, speed)) return;
+    if (controller_.setMaxSpeed_cdeg_per_s(static_cast<uint32_t>(speed)) != Status::kOk) {
       failRange(1);
       return;
     }
   } else if (id == CommandId::kDuration) {
     int32_t ms;
-    if (!intField(cmd, 0, 0.0f, static_cast<float>(kMaxDuration_ms), ms)) return;
+    if (!intField(cmd, 0, 0, kMaxDuration_ms, ms)) return;
     controller_.setDuration(static_cast<uint32_t>(ms));
   } else {
     const Word word = cmd.fields[0].word;

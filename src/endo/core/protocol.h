@@ -20,7 +20,7 @@
 #include "controller.h"
 
 /// Firmware version reported by the "version" command.
-#define ENDO_FIRMWARE_VERSION "1.0.0"
+#define ENDO_FIRMWARE_VERSION "1.1.0"
 /// Protocol version: bumped when a command or an answer changes incompatibly.
 #define ENDO_PROTOCOL_VERSION 1
 
@@ -109,15 +109,16 @@ class Protocol {
   }
   void putChar(char c);
   void putUint(uint32_t value);
-  void putFloat(float value, uint8_t decimals);
+  void putDecimal(int32_t value, uint8_t decimals);
   void putKeyUint(const char* key_P, uint32_t value);
-  void putKeyFloat(const char* key_P, float value, uint8_t decimals);
+  void putKeyDecimal(const char* key_P, int32_t value, uint8_t decimals);
   void putDir(int8_t direction);
   void putMove(Status status, uint8_t range_field);
   // Field checks: true when the field is acceptable; otherwise the line is answered.
   bool needFields(const Command& cmd, uint8_t n);
-  bool numberField(const Command& cmd, uint8_t i, float& out);
-  bool intField(const Command& cmd, uint8_t i, float lo, float hi, int32_t& out);
+  bool decimalField(const Command& cmd, uint8_t i, uint8_t decimals, int32_t lo, int32_t hi,
+                    int32_t& out);
+  bool intField(const Command& cmd, uint8_t i, int32_t lo, int32_t hi, int32_t& out);
   bool channelField(const Command& cmd, uint8_t i, uint8_t& channel, uint8_t& index);
   const char* mappingName_P() const;
   const char* watchdogActionName_P() const;
@@ -126,7 +127,7 @@ class Protocol {
   void doPose(const Command& cmd, uint32_t now_ms);
   bool readBend(const Command& cmd, uint8_t field, uint8_t segment, FixedPose& pose);
   void putBends(uint8_t first, uint8_t last);
-  float putAngles(uint8_t index, uint32_t now_ms);
+  void putAngles(uint8_t index, uint32_t now_ms);
   void doServo(const Command& cmd, uint32_t now_ms, bool pulse);
   void doGripper(const Command& cmd, uint32_t now_ms);
   void doCal(const Command& cmd, uint32_t now_ms);
@@ -151,12 +152,18 @@ class Protocol {
 };
 
 /**
- * Formats a float with a fixed number of decimals (0..4) into buf (at least 16 bytes);
- * returns the length. NaN gives "nan", magnitudes >= 1e9 "inf" (never printed by the
- * protocol: every value it prints is bounded). Used instead of printf("%f"), which avr-libc
- * leaves out by default.
+ * Formats value / 10^decimals (decimals 0..9) into buf (at least 13 bytes), with exactly that
+ * many digits after the point ("-0.05" for -5 with 2 decimals); returns the length. The
+ * protocol prints every quantity this way, in integers: no float on the board's reply path.
  */
-uint8_t formatFloat(float value, uint8_t decimals, char* buf);
+uint8_t formatDecimal(int32_t value, uint8_t decimals, char* buf);
+
+/**
+ * The decimal as typed, scaled to `decimals` digits after the point and rounded to nearest
+ * (halves away from zero) when it was typed with more: "12.345" with 2 decimals is 1235.
+ * False when the result does not fit 32 bits.
+ */
+bool scaleDecimal(const Decimal& number, uint8_t decimals, int32_t& out);
 
 /// Formats an unsigned integer into buf (at least 11 bytes); returns the length.
 uint8_t formatUint(uint32_t value, char* buf);

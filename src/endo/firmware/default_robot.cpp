@@ -7,6 +7,8 @@ namespace endo {
 
 const RobotConfig* defaultRobot_P() { return &kEndoRobot; }
 
+const BoardConfig* defaultBoard_P() { return &kEndoBoard; }
+
 Mapping defaultMapping() { return kEndoRobotMapping; }
 
 }  // namespace endo

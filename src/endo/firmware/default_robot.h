@@ -6,6 +6,7 @@
 #ifndef ENDO_FIRMWARE_DEFAULT_ROBOT_H
 #define ENDO_FIRMWARE_DEFAULT_ROBOT_H
 
+#include "endo/core/board_config.h"
 #include "endo/core/mapping.h"
 #include "endo/core/progmem.h"
 #include "endo/core/robot_config.h"
@@ -52,6 +53,43 @@ const endo::RobotConfig kEndoRobot ENDO_PROGMEM = {
     {0x40, 25000000UL, 50.0f},
     // gripper: channel, min_pulse_us, max_pulse_us, range_deg, open_deg, closed_deg
     {12, 586, 2441, 180.0f, 0.0f, 90.0f},
+};
+
+/// The same robot in the board's integer units (endo/core/board_config.h), computed from
+/// the values above by endo::boardConfig(): what the controller runs on, without float.
+const endo::BoardConfig kEndoBoard ENDO_PROGMEM = {
+    // geometry: segment_count, then per segment {gap_count, half_gap_reciprocal_q24,
+    //   tendon_count, max_bend, {{angle, offset_um}, ...}}; angles in 1/65536 turn
+    {3,
+     {
+         {5, 1677722L, 4, 16384, {{0, 5500}, {16384, 5500}, {32768, 5500}, {49152, 5500}}},
+         {5, 1677722L, 4, 16384, {{0, 5500}, {16384, 5500}, {32768, 5500}, {49152, 5500}}},
+         {5, 1677722L, 4, 16384, {{0, 5500}, {16384, 5500}, {32768, 5500}, {49152, 5500}}},
+     }},
+    // segment_length_um
+    {50000UL, 50000UL, 50000UL},
+    12,  // tendon_servo_count
+    13,  // servo_count (the gripper last)
+    // servos: {pulse_q4_per_um_q16, min_pulse_us, max_pulse_us, range_cdeg, zero_cdeg,
+    //   min_cdeg, max_cdeg, deg_per_pulse_q4_q20, channel, direction}
+    {
+        {113035L, 586, 2441, 18000, 0, 0, 18000, 6360, 0, 1},
+        {113035L, 586, 2441, 18000, 0, 0, 18000, 6360, 1, 1},
+        {113035L, 586, 2441, 18000, 0, 0, 18000, 6360, 2, 1},
+        {113035L, 586, 2441, 18000, 0, 0, 18000, 6360, 3, 1},
+        {56518L, 586, 2441, 18000, 0, 0, 18000, 6360, 4, 1},
+        {56518L, 586, 2441, 18000, 0, 0, 18000, 6360, 5, 1},
+        {56518L, 586, 2441, 18000, 0, 0, 18000, 6360, 6, 1},
+        {56518L, 586, 2441, 18000, 0, 0, 18000, 6360, 7, 1},
+        {37678L, 586, 2441, 18000, 0, 0, 18000, 6360, 8, 1},
+        {37678L, 586, 2441, 18000, 0, 0, 18000, 6360, 9, 1},
+        {37678L, 586, 2441, 18000, 0, 0, 18000, 6360, 10, 1},
+        {37678L, 586, 2441, 18000, 0, 0, 18000, 6360, 11, 1},
+        {0L, 586, 2441, 18000, 0, 0, 9000, 6360, 12, 1},
+    },
+    0, 9000,  // gripper_open_cdeg, gripper_closed_cdeg
+    // PCA9685: i2c_address, oscillator_hz, frame_centihz; servo_speed_cdeg_per_s
+    0x40, 25000000UL, 5000UL, 35290UL,
 };
 
 /// The robot file's default tendon mapping.

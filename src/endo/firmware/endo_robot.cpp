@@ -7,24 +7,24 @@ namespace endo {
 namespace {
 const float kRadPerDeg = 0.0174532925199433f;
 
-uint8_t pcaAddress(const RobotConfig* robot_P) {
+uint8_t pcaAddress(const BoardConfig* board_P) {
   uint8_t address;
-  copyFromProgmem(&address, &robot_P->pca9685.i2c_address, 1);
+  copyFromProgmem(&address, &board_P->i2c_address, 1);
   return address;
 }
 
-uint32_t pcaOscillator(const RobotConfig* robot_P) {
+uint32_t pcaOscillator(const BoardConfig* board_P) {
   uint32_t hz;
-  copyFromProgmem(&hz, &robot_P->pca9685.oscillator_hz, sizeof hz);
+  copyFromProgmem(&hz, &board_P->oscillator_hz, sizeof hz);
   return hz;
 }
 }  // namespace
 
-EndoRobot::EndoRobot(const RobotConfig* robot_P, Mapping mapping)
-    : robot_P_(robot_P), pca_(pcaAddress(robot_P)), controller_(robot_P, pca_, mapping) {}
+EndoRobot::EndoRobot(const BoardConfig* board_P, Mapping mapping)
+    : board_P_(board_P), pca_(pcaAddress(board_P)), controller_(board_P, pca_, mapping) {}
 
 bool EndoRobot::begin() {
-  const bool found = pca_.begin(pcaOscillator(robot_P_));
+  const bool found = pca_.begin(pcaOscillator(board_P_));
   // The controller starts Relaxed either way; without a board every write reports an error.
   const Status status = controller_.begin(millis());
   return found && status == Status::kOk;
@@ -45,22 +45,20 @@ Status EndoRobot::setPose_deg(const float* theta_deg) {
 }
 
 Status EndoRobot::setGripperOpen(bool open) {
-  GripperConfig g;
-  copyFromProgmem(&g, &robot_P_->gripper, sizeof g);
-  return controller_.setGripper(open ? g.open_deg : g.closed_deg, millis());
+  return controller_.setGripper_cdeg(controller_.gripperPosition_cdeg(open), millis());
 }
 
-SerialRobot::SerialRobot(Stream& serial, const RobotConfig* robot_P, Mapping mapping,
+SerialRobot::SerialRobot(Stream& serial, const BoardConfig* board_P, Mapping mapping,
                          uint16_t eeprom_base)
     : serial_(serial),
-      robot_P_(robot_P),
-      pca_(pcaAddress(robot_P)),
-      controller_(robot_P, pca_, mapping),
+      board_P_(board_P),
+      pca_(pcaAddress(board_P)),
+      controller_(board_P, pca_, mapping),
       sink_(serial),
       protocol_(controller_, sink_, &eeprom_, eeprom_base) {}
 
 bool SerialRobot::begin() {
-  const bool found = pca_.begin(pcaOscillator(robot_P_));
+  const bool found = pca_.begin(pcaOscillator(board_P_));
   const Status status = protocol_.begin(millis());
   return found && status == Status::kOk;
 }

@@ -23,6 +23,8 @@ namespace endo {
 
 /// The default ENDO robot (src/endo/firmware/default_robot.h, generated), in flash.
 const RobotConfig* defaultRobot_P();
+/// The default ENDO robot in the board's units (what the controller runs on), in flash.
+const BoardConfig* defaultBoard_P();
 /// The default robot file's mapping.
 Mapping defaultMapping();
 
@@ -30,10 +32,10 @@ Mapping defaultMapping();
 class EndoRobot {
  public:
   /**
-   * @param robot_P robot description in flash (ENDO_PROGMEM), e.g. from a header that
-   *                `endo firmware-config` generated; the default ENDO when omitted
+   * @param board_P robot description in flash (ENDO_PROGMEM), e.g. the BoardConfig of a
+   *                header that `endo firmware-config` generated; the default ENDO when omitted
    */
-  explicit EndoRobot(const RobotConfig* robot_P = defaultRobot_P(),
+  explicit EndoRobot(const BoardConfig* board_P = defaultBoard_P(),
                      Mapping mapping = defaultMapping());
 
   /**
@@ -67,7 +69,7 @@ class EndoRobot {
   Pca9685& pca9685() { return pca_; }
 
  private:
-  const RobotConfig* robot_P_;
+  const BoardConfig* board_P_;
   Pca9685 pca_;
   Controller controller_;
 };
@@ -80,10 +82,10 @@ class SerialRobot {
  public:
   /**
    * @param serial  the port (Serial); begin it at 115200 before begin()
-   * @param robot_P robot description in flash
+   * @param board_P robot description in flash, in the board's units
    * @param eeprom_base address of the calibration record
    */
-  explicit SerialRobot(Stream& serial, const RobotConfig* robot_P = defaultRobot_P(),
+  explicit SerialRobot(Stream& serial, const BoardConfig* board_P = defaultBoard_P(),
                        Mapping mapping = defaultMapping(), uint16_t eeprom_base = 0);
 
   /// Starts the board and the protocol; prints "info: ..." and any warnings.
@@ -98,7 +100,7 @@ class SerialRobot {
 
  private:
   Stream& serial_;
-  const RobotConfig* robot_P_;
+  const BoardConfig* board_P_;
   Pca9685 pca_;
   Controller controller_;
   EepromStore eeprom_;

@@ -20,7 +20,7 @@ bool Pca9685::finish() {
   return true;
 }
 
-bool Pca9685::begin(uint32_t oscillator_hz, float frame_hz) {
+bool Pca9685::begin(uint32_t oscillator_hz, uint16_t frame_hz) {
   wire_.begin();
   wire_.setClock(400000UL);  // the PCA9685 supports Fast-mode (and Fm+)
   // A device holding SDA low must not hang the sketch: give up after 25 ms and reset TWI.
@@ -29,7 +29,7 @@ bool Pca9685::begin(uint32_t oscillator_hz, float frame_hz) {
   if (!isConnected()) return false;
   // Outputs off before anything else: after an Arduino reset the chip keeps its old pulses.
   if (!allOff()) return false;
-  return setPwmFrequency(frame_hz);
+  return setPrescale(pca9685Prescale_centihz(oscillator_hz_, 100UL * frame_hz));
 }
 
 bool Pca9685::isConnected() {

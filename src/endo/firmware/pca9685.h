@@ -52,10 +52,11 @@ class Pca9685 : public ServoBus {
 
   /**
    * Starts Wire (400 kHz, 25 ms timeout), checks that the board answers, switches every
-   * output off and sets the prescaler for frame_hz.
+   * output off and sets the prescaler for frame_hz (whole hertz, integer arithmetic;
+   * setPwmFrequency() takes a fractional rate).
    * @return false when no device acknowledged at the address, or on any bus error
    */
-  bool begin(uint32_t oscillator_hz = kNominalOscillator_hz, float frame_hz = 50.0f);
+  bool begin(uint32_t oscillator_hz = kNominalOscillator_hz, uint16_t frame_hz = 50);
 
   /// True when a device acknowledges at the address.
   bool isConnected();
