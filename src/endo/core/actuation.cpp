@@ -197,38 +197,40 @@ bool boardServo(const ServoConfig& servo, BoardServo& out) {
   return true;
 }
 
+namespace {
+// x * a / b rounded to nearest, halves away from zero, for |x a| < 2^32 (b may be negative).
+// The one scaling both conversions below share, on magnitudes: avr-gcc's signed 32-bit
+// division rounds towards zero, and one helper costs less flash than two inline copies.
+ENDO_NOINLINE int32_t scaleRounded(int32_t x, int32_t a, int32_t b) {
+  const bool negative = ((x < 0) != (a < 0)) != (b < 0);
+  const uint32_t magnitude =
+      roundedQuotient(static_cast<uint32_t>(x < 0 ? -x : x) * static_cast<uint32_t>(a < 0 ? -a : a),
+                      static_cast<uint32_t>(b < 0 ? -b : b));
+  return negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude);
+}
+
+int32_t spanQ4(const BoardServo& servo) {
+  return (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
+}
+}  // namespace
+
 uint16_t angleToPulseQ4(const BoardServo& servo, int32_t angle_cdeg) {
-  // pulse = min + angle / range * span, in 1/16 us: |angle| <= 36000 cdeg after the clamp,
-  // |span| <= 65520, so the product's magnitude fits 32 bits unsigned.
+  // pulse = min + angle / range * span, in 1/16 us: |angle| <= 36000 cdeg after the clamp and
+  // |span| <= 65520, so the product fits 32 bits.
   if (angle_cdeg > 36000) angle_cdeg = 36000;
   if (angle_cdeg < -36000) angle_cdeg = -36000;
-  const int32_t span_q4 =
-      (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
-  const bool negative = (angle_cdeg < 0) != (span_q4 < 0);
-  const uint32_t magnitude =
-      roundedQuotient(static_cast<uint32_t>(angle_cdeg < 0 ? -angle_cdeg : angle_cdeg) *
-                          static_cast<uint32_t>(span_q4 < 0 ? -span_q4 : span_q4),
-                      servo.range_cdeg);
-  const int32_t pulse =
-      static_cast<int32_t>(servo.min_pulse_us) * 16 +
-      (negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude));
+  const int32_t pulse = static_cast<int32_t>(servo.min_pulse_us) * 16 +
+                        scaleRounded(angle_cdeg, spanQ4(servo), servo.range_cdeg);
   if (pulse < 0) return 0;
   if (pulse > 65535) return 65535;
   return static_cast<uint16_t>(pulse);
 }
 
 int32_t pulseQ4ToAngle_cdeg(const BoardServo& servo, uint16_t pulse_q4) {
-  // angle = (pulse - min) / span * range: |pulse - min| < 2^16 and range <= 36000, so the
-  // product and its rounding fit 32 bits unsigned.
-  const int32_t from_min =
-      static_cast<int32_t>(pulse_q4) - static_cast<int32_t>(servo.min_pulse_us) * 16;
-  const int32_t span_q4 =
-      (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
-  const bool negative = (from_min < 0) != (span_q4 < 0);
-  const uint32_t magnitude =
-      roundedQuotient(static_cast<uint32_t>(from_min < 0 ? -from_min : from_min) * servo.range_cdeg,
-                      static_cast<uint32_t>(span_q4 < 0 ? -span_q4 : span_q4));
-  return negative ? -static_cast<int32_t>(magnitude) : static_cast<int32_t>(magnitude);
+  // angle = (pulse - min) / span * range: |pulse - min| < 2^16 and range <= 36000.
+  return scaleRounded(
+      static_cast<int32_t>(pulse_q4) - static_cast<int32_t>(servo.min_pulse_us) * 16,
+      servo.range_cdeg, spanQ4(servo));
 }
 
 ServoLine servoLine(const BoardServo& servo) {

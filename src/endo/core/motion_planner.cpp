@@ -7,17 +7,18 @@ namespace endo {
 uint32_t smoothstepQ16(uint32_t u) {
   if (u >= kProgressDone) return kProgressDone;
   // The curve is symmetric, s(1 - u) = 1 - s(u): compute the lower half only.
-  if (u > kProgressDone / 2) return kProgressDone - smoothstepQ16(kProgressDone - u);
-  // 3u^2 - 2u^3 is u^2 (3 - 2u): in Q16, a = u^2 (at most 2^30) times b = 3 * 2^16 - 2u (18
-  // bits) over 2^32, rounded once (so the result never decreases). The 48-bit product is
-  // taken in 32-bit pieces, a = ah 2^16 + al and b = bh 2^16 + bl:
-  //   a b = (ah b + al bh) 2^16 + al bl, and ah b + al bh < 2^32 for u <= 2^15.
-  const uint32_t a = u * u;
-  const uint32_t b = 3u * kProgressDone - 2u * u;
-  const uint32_t ah = a >> 16;
+  const bool upper = u > kProgressDone / 2;
+  const uint32_t v = upper ? kProgressDone - u : u;
+  // 3v^2 - 2v^3 is v^2 (3 - 2v): in Q16, a = v^2 (at most 2^30) times b = 3 * 2^16 - 2v over
+  // 2^32, rounded once (so the result never decreases). The 48-bit product is taken in 32-bit
+  // pieces, a = ah 2^16 + al and b = 2 * 2^16 + bl (b is in [2^17, 3 * 2^16) for 0 < v <= 2^15,
+  // and v = 0 gives a = 0): a b = (ah b + 2 al) 2^16 + al bl, the first term below 2^32.
+  const uint32_t a = v * v;
+  const uint32_t b = 3u * kProgressDone - 2u * v;
   const uint32_t al = a & 0xFFFFu;
-  const uint32_t high = ah * b + al * (b >> 16);
-  return (high + ((al * (b & 0xFFFFu)) >> 16) + 0x8000u) >> 16;
+  const uint32_t high = (a >> 16) * b + 2u * al;
+  const uint32_t s = (high + ((al * (b & 0xFFFFu)) >> 16) + 0x8000u) >> 16;
+  return upper ? kProgressDone - s : s;
 }
 
 uint32_t moveDuration_ms(uint32_t travel_deg_q20, uint32_t max_speed_cdeg_per_s,
