@@ -41,6 +41,13 @@ if(ENDO_AVR_CHECKS)
     add_test(NAME avr_build_PoseBenchmark COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${bench_out}
       ${CMAKE_CURRENT_SOURCE_DIR}/bench/PoseBenchmark/PoseBenchmark.ino)
     set_tests_properties(avr_build_PoseBenchmark PROPERTIES LABELS avr FIXTURES_SETUP avr_PoseBenchmark)
+    # A variant robot's generated header (tests/CMakeLists.txt makes it with `endo
+    # firmware-config` when test_firmware builds) compiles for the Uno.
+    set(variant_out ${CMAKE_CURRENT_BINARY_DIR}/avr/VariantRobot)
+    add_test(NAME avr_build_VariantRobot COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
+      ${variant_out} ${CMAKE_CURRENT_SOURCE_DIR}/checks/VariantRobot/VariantRobot.ino
+      -I${PROJECT_BINARY_DIR}/tests/generated)
+    set_tests_properties(avr_build_VariantRobot PROPERTIES LABELS avr FIXTURES_SETUP avr_VariantRobot)
     # The benchmark is meant to run on a real Uno too: it must fit beside the bootloader.
     add_test(NAME avr_fits_uno_PoseBenchmark
       COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-budget.sh ${bench_out}/PoseBenchmark.elf 32256 1536)
@@ -58,6 +65,13 @@ if(ENDO_AVR_CHECKS)
         "warning: calibration absent: using the robot file's defaults"
         "info: endo-fw ${ENDO_LIBRARY_VERSION} ready, relaxed; type help")
       set_tests_properties(avr_boot_SerialControl PROPERTIES LABELS avr FIXTURES_REQUIRED avr_SerialControl)
+      # ... and so does the variant's (no PCA9685 at its address 0x41 in simavr).
+      add_test(NAME avr_boot_VariantRobot COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-boot.sh
+        ${variant_out}/VariantRobot.elf 3
+        "warning: PCA9685 not found"
+        "warning: calibration absent: using the robot file's defaults"
+        "info: endo-fw ${ENDO_LIBRARY_VERSION} ready, relaxed; type help")
+      set_tests_properties(avr_boot_VariantRobot PROPERTIES LABELS avr FIXTURES_REQUIRED avr_VariantRobot)
       # Hard limit: a full pose is computed within one 20 ms servo frame (320000 cycles).
       add_test(NAME avr_pose_within_frame COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-bench.sh
         ${bench_out}/PoseBenchmark.elf 320000)
