@@ -5,6 +5,7 @@
 #include <string>
 
 #include "endo/core/command_parser.h"
+#include "endo/core/protocol.h"
 
 namespace endo {
 namespace {
@@ -24,10 +25,8 @@ TEST(Parser, PoseWithSixNumbers) {
   ASSERT_EQ(parse("pose 0 30 90 20.5 -180 10", cmd), ParseError::kNone);
   EXPECT_EQ(cmd.id, CommandId::kPose);
   ASSERT_EQ(cmd.field_count, 6);
-  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[1].number), 30.0f);
-  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[3].number), 20.5f);
-  EXPECT_FLOAT_EQ(decimalValue(cmd.fields[4].number), -180.0f);
   // Kept as typed: mantissa and decimals, no rounding.
+  EXPECT_EQ(cmd.fields[1].number.mantissa, 30);
   EXPECT_EQ(cmd.fields[3].number.mantissa, 205);
   EXPECT_EQ(cmd.fields[3].number.decimals, 1);
   EXPECT_EQ(cmd.fields[4].number.mantissa, -180);
@@ -48,15 +47,17 @@ TEST(Parser, KeywordsAreCaseInsensitiveAndSeparatorsFlexible) {
 TEST(Parser, NumbersAreStrictDecimals) {
   Decimal v = {0, 0};
   EXPECT_TRUE(parseNumber("12.5", 4, v));
-  EXPECT_EQ(decimalValue(v), 12.5f);
+  EXPECT_EQ(v.mantissa, 125);
+  EXPECT_EQ(v.decimals, 1);
   EXPECT_TRUE(parseNumber("-.25", 4, v));
   EXPECT_EQ(v.mantissa, -25);
   EXPECT_EQ(v.decimals, 2);
-  EXPECT_EQ(decimalValue(v), -0.25f);
   EXPECT_TRUE(parseNumber("+7.", 3, v));
-  EXPECT_EQ(decimalValue(v), 7.0f);
+  EXPECT_EQ(v.mantissa, 7);
+  EXPECT_EQ(v.decimals, 0);
   EXPECT_TRUE(parseNumber("0.1", 3, v));
-  EXPECT_EQ(decimalValue(v), 0.1f);  // one rounding, same as the compiler's literal
+  EXPECT_EQ(v.mantissa, 1);
+  EXPECT_EQ(v.decimals, 1);
   EXPECT_TRUE(parseNumber("-999999999", 10, v));
   EXPECT_EQ(v.mantissa, -999999999);
   EXPECT_TRUE(parseNumber(".000000001", 10, v));
@@ -128,6 +129,47 @@ TEST(Parser, EveryCommandNameParses) {
       EXPECT_EQ(static_cast<uint8_t>(cmd.id), id);
     }
   }
+}
+
+TEST(Decimals, ScaleToAFixedPrecisionWithOneRounding) {
+  const auto scaled = [](const char* text, uint8_t decimals) {
+    Decimal d = {0, 0};
+    EXPECT_TRUE(parseNumber(text, static_cast<uint8_t>(strlen(text)), d)) << text;
+    int32_t out = 0;
+    EXPECT_TRUE(scaleDecimal(d, decimals, out)) << text;
+    return out;
+  };
+  EXPECT_EQ(scaled("12.5", 2), 1250);
+  EXPECT_EQ(scaled("12.345", 2), 1235);  // halves away from zero
+  EXPECT_EQ(scaled("-12.345", 2), -1235);
+  EXPECT_EQ(scaled("12.3449", 2), 1234);  // one rounding, not 12.345 -> 12.35
+  EXPECT_EQ(scaled("0.004", 2), 0);
+  EXPECT_EQ(scaled("-0.005", 2), -1);
+  EXPECT_EQ(scaled("7", 2), 700);
+  EXPECT_EQ(scaled(".000000001", 0), 0);
+  EXPECT_EQ(scaled("999999999", 0), 999999999);
+  EXPECT_EQ(scaled("2147.4836", 6), 2147483600);
+  Decimal big = {999999999, 0};
+  int32_t out = 0;
+  EXPECT_FALSE(scaleDecimal(big, 2, out));  // 99 999 999 900 does not fit 32 bits
+  Decimal edge = {21474837, 4};             // 2147.4837 with 6 decimals: 2 147 483 700
+  EXPECT_FALSE(scaleDecimal(edge, 6, out));
+}
+
+TEST(Decimals, FormatWithExactlyTheirDecimals) {
+  char buf[16];
+  const auto formatted = [&](int32_t value, uint8_t decimals) {
+    return std::string(buf, formatDecimal(value, decimals, buf));
+  };
+  EXPECT_EQ(formatted(1250, 2), "12.50");
+  EXPECT_EQ(formatted(5, 2), "0.05");
+  EXPECT_EQ(formatted(-5, 2), "-0.05");
+  EXPECT_EQ(formatted(0, 2), "0.00");
+  EXPECT_EQ(formatted(-18000, 2), "-180.00");
+  EXPECT_EQ(formatted(600, 1), "60.0");
+  EXPECT_EQ(formatted(42, 0), "42");
+  EXPECT_EQ(formatted(-2147483647 - 1, 0), "-2147483648");
+  EXPECT_EQ(formatted(2147483647, 9), "2.147483647");
 }
 
 }  // namespace

@@ -112,10 +112,6 @@ uint16_t pulseQ4(float pulse_us) {
   return static_cast<uint16_t>(roundToInt(q4));
 }
 
-uint16_t servoAngleToPulseQ4(const ServoConfig& servo, float angle_deg) {
-  return pulseQ4(servoAngleToPulse_us(servo, angle_deg));
-}
-
 float pulseQ4ToServoAngle_deg(const ServoConfig& servo, uint16_t pulse_q4) {
   return pulseToServoAngle_deg(servo,
                                static_cast<float>(pulse_q4) / static_cast<float>(kPulseQ4PerUs));

@@ -73,10 +73,7 @@ uint16_t pulseQ4ToTicks(uint16_t pulse_q4, int32_t ticks_per_pulse_q4_q32);
 /// A pulse width in 1/16 us, rounded, clamped to 0..65535.
 uint16_t pulseQ4(float pulse_us);
 
-/// The pulse in 1/16 us for a servo angle (servoAngleToPulse_us, rounded); no clamping.
-uint16_t servoAngleToPulseQ4(const ServoConfig& servo, float angle_deg);
-
-/// The servo angle of a pulse in 1/16 us (inverse of servoAngleToPulseQ4 up to its rounding).
+/// The servo angle of a pulse in 1/16 us (float; for the host's analysis of servo targets).
 float pulseQ4ToServoAngle_deg(const ServoConfig& servo, uint16_t pulse_q4);
 
 /**

@@ -81,18 +81,6 @@ uint8_t lineChecksum(const char* text, uint8_t length) {
   return x;
 }
 
-float decimalValue(const Decimal& number) {
-  // Mantissa and scale are exact in a float (at most 9 digits; 10^k for k <= 9), so the one
-  // rounding is the division's: "12.5" is exactly 12.5f.
-  float result = static_cast<float>(number.mantissa);
-  if (number.decimals) {  // integers, most fields, skip the division
-    float scale = 1.0f;
-    for (uint8_t k = 0; k < number.decimals; ++k) scale *= 10.0f;
-    result /= scale;
-  }
-  return result;
-}
-
 bool parseNumber(const char* text, uint8_t length, Decimal& value) {
   const char* const end = text + length;
   const char sign = length ? *text : '\0';

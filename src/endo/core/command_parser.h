@@ -95,9 +95,6 @@ struct Decimal {
   uint8_t decimals;  ///< digits after the point, 0..9
 };
 
-/// The value of a decimal as a float.
-float decimalValue(const Decimal& number);
-
 /// One field: a number, or a word when word != Word::kNone.
 struct Field {
   Word word;
