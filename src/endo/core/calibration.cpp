@@ -55,14 +55,6 @@ uint16_t crc16Update(uint16_t crc, uint8_t byte) {
   return crc;
 }
 
-uint8_t tendonServoCount(const RobotConfig& robot) {
-  uint8_t n = 0;
-  for (uint8_t i = 0; i < robot.segment_count && i < kMaxSegments; ++i) {
-    n = static_cast<uint8_t>(n + robot.segments[i].tendon_count);
-  }
-  return n;
-}
-
 void calibrationDefaults(const BoardConfig& board, Calibration& out) {
   out = Calibration();
   out.servo_count = board.tendon_servo_count;

@@ -72,9 +72,6 @@ class ByteStore {
   ~ByteStore() {}
 };
 
-/// Number of tendon servos of a robot.
-uint8_t tendonServoCount(const RobotConfig& robot);
-
 /// Bytes the record takes for n servos.
 inline uint16_t calibrationRecordSize(uint8_t n) { return static_cast<uint16_t>(8u + 3u * n + 2u); }
 
