@@ -155,7 +155,7 @@ uint32_t roundedQuotient(uint32_t num, uint32_t den) {
 
 // The 0.01 deg of a servo angle in [0, 360] deg (what robot files allow).
 bool centidegrees(float deg, uint16_t& out) {
-  if (!(deg >= 0.0f && deg <= 360.0f)) return false;  // NaN too
+  if (!(deg >= 0.0f && deg <= kMaxServoAngle_cdeg / 100.0f)) return false;  // NaN too
   out = static_cast<uint16_t>(roundToInt(deg * 100.0f));
   return true;
 }
@@ -163,9 +163,10 @@ bool centidegrees(float deg, uint16_t& out) {
 
 bool boardServo(const ServoConfig& servo, BoardServo& out) {
   // Ranges up to a full turn keep the integer angle <-> pulse products within 32 bits.
-  if (!(servo.range_deg > 0.0f && servo.range_deg <= 360.0f) || servo.min_pulse_us > 4095 ||
-      servo.max_pulse_us > 4095 || servo.min_pulse_us == servo.max_pulse_us ||
-      !(servo.pulley_radius_mm > 0.0f) || (servo.direction != 1 && servo.direction != -1)) {
+  if (!(servo.range_deg > 0.0f && servo.range_deg <= kMaxServoAngle_cdeg / 100.0f) ||
+      servo.min_pulse_us > 4095 || servo.max_pulse_us > 4095 ||
+      servo.min_pulse_us == servo.max_pulse_us || !(servo.pulley_radius_mm > 0.0f) ||
+      (servo.direction != 1 && servo.direction != -1)) {
     return false;
   }
   if (!centidegrees(servo.zero_deg, out.zero_cdeg) ||
@@ -206,16 +207,18 @@ ENDO_NOINLINE int32_t scaleRounded(int32_t x, int32_t a, int32_t b) {
 }
 
 int32_t spanQ4(const BoardServo& servo) {
-  return (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) * 16;
+  return (static_cast<int32_t>(servo.max_pulse_us) - static_cast<int32_t>(servo.min_pulse_us)) *
+         kPulseQ4PerUs;
 }
 }  // namespace
 
 uint16_t angleToPulseQ4(const BoardServo& servo, int32_t angle_cdeg) {
   // pulse = min + angle / range * span, in 1/16 us: |angle| <= 36000 cdeg after the clamp and
   // |span| <= 65520, so the product fits 32 bits.
-  if (angle_cdeg > 36000) angle_cdeg = 36000;
-  if (angle_cdeg < -36000) angle_cdeg = -36000;
-  const int32_t pulse = static_cast<int32_t>(servo.min_pulse_us) * 16 +
+  const int32_t largest = kMaxServoAngle_cdeg;
+  if (angle_cdeg > largest) angle_cdeg = largest;
+  if (angle_cdeg < -largest) angle_cdeg = -largest;
+  const int32_t pulse = static_cast<int32_t>(servo.min_pulse_us) * kPulseQ4PerUs +
                         scaleRounded(angle_cdeg, spanQ4(servo), servo.range_cdeg);
   if (pulse < 0) return 0;
   if (pulse > 65535) return 65535;
@@ -225,7 +228,7 @@ uint16_t angleToPulseQ4(const BoardServo& servo, int32_t angle_cdeg) {
 int32_t pulseQ4ToAngle_cdeg(const BoardServo& servo, uint16_t pulse_q4) {
   // angle = (pulse - min) / span * range: |pulse - min| < 2^16 and range <= 36000.
   return scaleRounded(
-      static_cast<int32_t>(pulse_q4) - static_cast<int32_t>(servo.min_pulse_us) * 16,
+      static_cast<int32_t>(pulse_q4) - static_cast<int32_t>(servo.min_pulse_us) * kPulseQ4PerUs,
       servo.range_cdeg, spanQ4(servo));
 }
 
@@ -250,7 +253,9 @@ ServoLine servoLine(const ServoConfig& servo) {
 uint16_t pullToPulseQ4(const ServoLine& line, int32_t pull_um, uint8_t& limit) {
   const int32_t pulse =
       static_cast<int32_t>(line.zero_pulse_q4) + mulShift16(pull_um, line.pulse_q4_per_um_q16);
-  // The pulse rises with the angle unless the servo's pulse range is reversed.
+  // The pulse rises with the angle unless the servo's pulse range is reversed: limitPulsesQ4's
+  // ordering, written out here because the clamp flags need the direction too (calling it
+  // costs 18 bytes on the AVR in this, the pose path's, function).
   const bool rising = line.max_pulse_q4 >= line.min_pulse_q4;
   const int32_t low = rising ? line.min_pulse_q4 : line.max_pulse_q4;
   const int32_t high = rising ? line.max_pulse_q4 : line.min_pulse_q4;

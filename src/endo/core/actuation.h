@@ -40,6 +40,9 @@ const float kLimitTolerance_deg = 1e-3f;
 /// Pulses in the pose path are in 1/16 us: 65535 is 4.1 ms, more than any servo frame needs.
 const uint8_t kPulseQ4PerUs = 16;
 
+/// Largest servo angle and range the board holds, 0.01 deg (robot files allow 0..360 deg).
+const uint16_t kMaxServoAngle_cdeg = 36000;
+
 /// Clamps angle_deg into [min_angle_deg, max_angle_deg]; returns what it did.
 LimitFlag clampServoAngle(const ServoConfig& servo, float& angle_deg);
 
@@ -124,6 +127,13 @@ ServoLine servoLine(const BoardServo& servo);
 
 /// A servo's line from its float configuration: boardServo(), then the integer line.
 ServoLine servoLine(const ServoConfig& servo);
+
+/// The pulses of a line's angle limits, lower first (a reversed pulse range swaps them).
+inline void limitPulsesQ4(const ServoLine& line, uint16_t& low, uint16_t& high) {
+  const bool rising = line.max_pulse_q4 >= line.min_pulse_q4;
+  low = rising ? line.min_pulse_q4 : line.max_pulse_q4;
+  high = rising ? line.max_pulse_q4 : line.min_pulse_q4;
+}
 
 /**
  * Pulse for a tendon pull, clamped to the servo's angle limits; limit tells what the clamp

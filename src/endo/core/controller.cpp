@@ -281,12 +281,9 @@ Status Controller::setServoAngle(uint8_t channel, float angle_deg, uint32_t now_
 Status Controller::setServoPulseQ4(uint8_t channel, uint32_t pulse_q4, uint32_t now_ms) {
   uint8_t s;
   if (!servoIndex(channel, s)) return Status::kNoSuchServo;
-  // The limits' pulses (ServoLine), either way round for a reversed pulse range.
-  const ServoLine& line = lines_[s];
-  const uint16_t low =
-      line.min_pulse_q4 < line.max_pulse_q4 ? line.min_pulse_q4 : line.max_pulse_q4;
-  const uint16_t high =
-      line.min_pulse_q4 < line.max_pulse_q4 ? line.max_pulse_q4 : line.min_pulse_q4;
+  uint16_t low;
+  uint16_t high;
+  limitPulsesQ4(lines_[s], low, high);
   if (pulse_q4 < low || pulse_q4 > high) return Status::kOutOfRange;
   return moveServo(s, static_cast<uint16_t>(pulse_q4), now_ms);
 }

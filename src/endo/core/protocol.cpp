@@ -542,7 +542,7 @@ ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool p
     putAngles(index, now_ms);
     // The pulse on the output, 1/16 us, to 0.1 us.
     const int32_t pulse_q4 = controller_.servoPulseQ4(index, now_ms);
-    putKeyDecimal(kPulse, (pulse_q4 * 10 + 8) / 16, 1);
+    putKeyDecimal(kPulse, (pulse_q4 * 10 + kPulseQ4PerUs / 2) / kPulseQ4PerUs, 1);
     putKeyUint(kTicks, controller_.servoTicks(index, now_ms));
     endReply();
     return;
@@ -555,7 +555,7 @@ ENDO_NOINLINE void Protocol::doServo(const Command& cmd, uint32_t now_ms, bool p
     return;
   }
   putMove(pulse ? controller_.setServoPulseQ4(
-                      channel, static_cast<uint32_t>((value * 16 + 50) / 100), now_ms)
+                      channel, static_cast<uint32_t>((value * kPulseQ4PerUs + 50) / 100), now_ms)
                 : controller_.setServoAngle_cdeg(channel, value, now_ms),
           2);
 }
@@ -732,7 +732,7 @@ ENDO_NOINLINE void Protocol::doCal(const Command& cmd, uint32_t now_ms) {
   if (sub == Word::kZero) {
     int32_t zero = target;
     // Servo angles are 0..360 deg; the controller checks the servo's own limits.
-    if (cmd.field_count == 3 && !decimalField(cmd, 2, 2, 0, 36000, zero)) return;
+    if (cmd.field_count == 3 && !decimalField(cmd, 2, 2, 0, kMaxServoAngle_cdeg, zero)) return;
     calibration.zero_cdeg[index] = static_cast<uint16_t>(zero);
     if (!applyCalibration(calibration, now_ms, 3)) return;
     beginReply(true);
