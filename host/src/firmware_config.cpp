@@ -84,7 +84,7 @@ std::string firmwareConfigHeader(const RobotDescription& robot,
     throw DescriptionError(
         where +
         ": the board cannot hold this robot in its units (servo angles within "
-        "+-327 deg, ranges up to 360 deg, pulses up to 4095 us, a gripper within "
+        "0..360 deg, ranges up to 360 deg, pulses up to 4095 us, a gripper within "
         "its range, tendon offsets up to 65.5 mm)");
   }
 
