@@ -57,6 +57,48 @@ struct BomItem {
   double cost = 0;  ///< in the file's currency
 };
 
+/**
+ * Corrections of one tendon, as a calibration finds them (robot file: arrays of one value per
+ * tendon in a segment's [segment.model] table). The defaults reproduce the uncalibrated model.
+ */
+struct TendonCorrection {
+  /// Tendon displacement at the servo zero, mm: positive = already pulled in (pretension),
+  /// negative = slack to take up. Added to every commanded displacement.
+  double zero_offset_mm = 0;
+  /// Axial compliance: stretch per newton of tension, mm/N (0: inextensible).
+  double compliance_mm_per_N = 0;
+  /// Tension the tendon keeps at its zero (before any pull), N.
+  double pretension_N = 0;
+  /// Where the hole really is: added to the tendon's nominal angle, deg.
+  double angle_offset_deg = 0;
+  /// Added to the tendon's nominal radial offset, mm.
+  double radial_offset_mm = 0;
+};
+
+/**
+ * Model corrections of one segment (robot file: [segment.model]). Defaults: none.
+ */
+struct SegmentCorrection {
+  double bending_stiffness_scale = 1;  ///< multiplies EI
+  double axial_stiffness_scale = 1;    ///< multiplies EA (and GA)
+  double torsion_stiffness_scale = 1;  ///< multiplies GJ
+  /// Tendon friction along this segment's routing (capstan-like coefficient per radian of
+  /// wrap, direction-dependent with the sign of the last motion); 0: frictionless.
+  double friction_coefficient = 0;
+  std::vector<TendonCorrection> tendons;  ///< one per tendon of the segment
+};
+
+/**
+ * Where the robot sits in a measurement frame (robot file: [tracker]): the base pose in the
+ * tracker's frame and the marker (tool) offset in the tip frame. Identity by default.
+ */
+struct TrackerPlacement {
+  double base_position_mm[3] = {0, 0, 0};  ///< robot base origin in the tracker frame
+  /// Rotation tracker_R_base as a rotation vector (axis * angle), deg.
+  double base_rotation_deg[3] = {0, 0, 0};
+  double marker_offset_mm[3] = {0, 0, 0};  ///< measured point in the tip frame
+};
+
 /// A loaded, validated robot description.
 struct RobotDescription {
   std::string name;
@@ -68,6 +110,11 @@ struct RobotDescription {
   std::vector<bool> pulley_radius_derived;  ///< per segment: radius came from eq. (1)
   std::string currency = "GBP";
   std::vector<BomItem> bom;
+  /// Model corrections per segment (calibration); empty tendons vectors mean no correction.
+  std::vector<SegmentCorrection> corrections;
+  /// Gravity direction in the robot base frame (unit vector; robots hang, stand or lie).
+  double gravity_direction[3] = {0, 0, -1};
+  TrackerPlacement tracker;
 
   int segmentCount() const { return core.segment_count; }
   /// Sum of the segment lengths (straight spine, base plate to tip face), mm.
