@@ -76,6 +76,10 @@ struct CosseratOptions {
   /// Fill CosseratResult::samples and ::frames (off for fast workspace sweeps that only need
   /// the tip: the tip frame is always filled on success).
   bool record_samples = true;
+  /// Sign of each tendon's last motion (+1 pulled in, -1 let out, 0 unknown), for the
+  /// direction-dependent friction of [segment.model] friction_coefficient. TipPredictor
+  /// carries it from row to row; 0 everywhere (the default) means no friction direction.
+  TendonValues tendon_motion_sign;
 };
 
 /// Outcome of a solve. Anything but kOk means the result holds no shape.
