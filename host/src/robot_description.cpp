@@ -4,6 +4,8 @@
 // "FILE:LINE:COL: FIELD: what is wrong", naming the dotted field path (segment[1].servo.zero_deg).
 #include "endo/host/robot_description.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -11,7 +13,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "endo/core/pulley.h"
 
@@ -157,13 +158,20 @@ class TableReader {
 
   static const char* typeName(const toml::node& n) {
     switch (n.type()) {
-      case toml::node_type::table: return "a table";
-      case toml::node_type::array: return "an array";
-      case toml::node_type::string: return "a string";
-      case toml::node_type::integer: return "an integer";
-      case toml::node_type::floating_point: return "a float";
-      case toml::node_type::boolean: return "a boolean";
-      default: return "a date/time";
+      case toml::node_type::table:
+        return "a table";
+      case toml::node_type::array:
+        return "an array";
+      case toml::node_type::string:
+        return "a string";
+      case toml::node_type::integer:
+        return "an integer";
+      case toml::node_type::floating_point:
+        return "a float";
+      case toml::node_type::boolean:
+        return "a boolean";
+      default:
+        return "a date/time";
     }
   }
 
@@ -181,10 +189,13 @@ double servoValue(TableReader& segment_servo, const std::string& key, int tendon
   if (!n) return fallback;
   if (auto a = n->as_array()) {
     if (static_cast<int>(a->size()) != tendon_count) {
-      segment_servo.fail(key, "needs one value per tendon (" + std::to_string(tendon_count) +
-                                  "), got " + std::to_string(a->size()), n);
+      segment_servo.fail(key,
+                         "needs one value per tendon (" + std::to_string(tendon_count) + "), got " +
+                             std::to_string(a->size()),
+                         n);
     }
-    return segment_servo.checkNumber(key + "[" + std::to_string(tendon) + "]", *a->get(tendon), lo, hi);
+    return segment_servo.checkNumber(key + "[" + std::to_string(tendon) + "]", *a->get(tendon), lo,
+                                     hi);
   }
   return segment_servo.checkNumber(key, *n, lo, hi);
 }
@@ -216,11 +227,16 @@ struct DiscDefaults {
 
 DiscDefaults readDisc(TableReader& disc, const DiscDefaults* base) {
   DiscDefaults d{};
-  d.count = static_cast<double>(disc.integer("count", 1, 50, base ? std::optional<long>(static_cast<long>(base->count)) : std::nullopt));
-  d.diameter_mm = disc.number("diameter_mm", 1, 500, base ? std::optional<double>(base->diameter_mm) : std::nullopt);
-  d.height_mm = disc.number("height_mm", 0, 100, base ? std::optional<double>(base->height_mm) : std::nullopt);
-  d.gap_mm = disc.number("gap_mm", 0.1, 200, base ? std::optional<double>(base->gap_mm) : std::nullopt);
-  d.mass_g = disc.number("mass_g", 0, 1000, base ? std::optional<double>(base->mass_g) : std::optional<double>(0.0));
+  d.count = static_cast<double>(disc.integer(
+      "count", 1, 50, base ? std::optional<long>(static_cast<long>(base->count)) : std::nullopt));
+  d.diameter_mm = disc.number("diameter_mm", 1, 500,
+                              base ? std::optional<double>(base->diameter_mm) : std::nullopt);
+  d.height_mm = disc.number("height_mm", 0, 100,
+                            base ? std::optional<double>(base->height_mm) : std::nullopt);
+  d.gap_mm =
+      disc.number("gap_mm", 0.1, 200, base ? std::optional<double>(base->gap_mm) : std::nullopt);
+  d.mass_g = disc.number("mass_g", 0, 1000,
+                         base ? std::optional<double>(base->mass_g) : std::optional<double>(0.0));
   disc.finish();
   return d;
 }
@@ -293,206 +309,252 @@ std::vector<double> readAngles(TableReader& t, const std::string& key, const tom
   return angles;
 }
 
-}  // namespace
+// What the top-level tables give every segment unless the segment says otherwise.
+struct Inherited {
+  ServoDefaults servo;
+  DiscDefaults disc;
+  BackboneStiffness backbone;
+  std::string backbone_source;
+  std::vector<double> tendon_angles_deg;
+  double tendon_offset_mm = 0;
+};
 
-double RobotDescription::spineLength_mm() const {
-  double length = 0;
-  for (int i = 0; i < core.segment_count; ++i) length += segmentLength_mm(core.segments[i]);
-  return length;
-}
-
-RobotDescription parseRobotDescription(const std::string& text, const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream out;
-    out << path << ":" << e.source().begin.line << ":" << e.source().begin.column
-        << ": syntax error: " << e.description();
-    throw DescriptionError(out.str());
-  }
-
-  RobotDescription d;
-  d.source_path = path;
-  TableReader top(path, &root, "");
+// name, mapping, and no top-level key this format does not know.
+void readTopLevel(TableReader& top, const toml::table& root, RobotDescription& d) {
   // Unknown top-level keys first: a misspelt table name would otherwise surface as a
   // confusing "missing table" error.
-  static const std::set<std::string> kTopLevel = {"name",   "mapping",  "pca9685", "servo",   "disc",
-                                                  "backbone", "tendons", "segment", "gripper", "bom"};
+  static const std::set<std::string> kTopLevel = {"name",    "mapping",  "pca9685", "servo",
+                                                  "disc",    "backbone", "tendons", "segment",
+                                                  "gripper", "bom"};
   for (auto&& [key, value] : root) {
     if (!kTopLevel.count(std::string(key.str()))) {
       top.fail(std::string(key.str()),
-               "unknown field (known here: name, mapping, pca9685, servo, disc, backbone, tendons, segment, "
-               "gripper, bom)",
+               "unknown field (known here: name, mapping, pca9685, servo, disc, backbone, "
+               "tendons, segment, gripper, bom)",
                &value);
     }
   }
   d.name = top.string("name", std::nullopt);
   d.default_mapping = top.string("mapping", std::string("paper"), {"paper", "cc"});
+}
 
-  TableReader pca = top.table("pca9685");
-  d.core.pca9685.i2c_address = static_cast<uint8_t>(pca.integer("i2c_address", 0x08, 0x77, 0x40));
-  d.core.pca9685.oscillator_hz =
-      static_cast<uint32_t>(pca.number("oscillator_hz", 20e6, 30e6, 25e6));
-  d.core.pca9685.frame_hz = static_cast<float>(pca.number("frame_hz", 24, 1526, 50));
+void readPca9685(TableReader pca, Pca9685Config& out) {
+  out.i2c_address = static_cast<uint8_t>(pca.integer("i2c_address", 0x08, 0x77, 0x40));
+  out.oscillator_hz = static_cast<uint32_t>(pca.number("oscillator_hz", 20e6, 30e6, 25e6));
+  out.frame_hz = static_cast<float>(pca.number("frame_hz", 24, 1526, 50));
   pca.finish();
+}
 
-  TableReader servo_table = top.table("servo");
-  double pull_range_deg = 180;
-  const ServoDefaults servo = readServoDefaults(servo_table, pull_range_deg);
-  d.servo_psi_max_deg = pull_range_deg;
+// [tendons]: the angles and radial offset every segment inherits.
+void readTendonDefaults(TableReader tendons, Inherited& inherited) {
+  const toml::array* angles = tendons.array("angles_deg");
+  if (!angles) tendons.fail("angles_deg", "missing (required)");
+  inherited.tendon_angles_deg = readAngles(tendons, "angles_deg", *angles);
+  inherited.tendon_offset_mm = tendons.number("offset_mm", 0.01, 200, std::nullopt);
+  tendons.finish();
+}
 
-  TableReader disc_table = top.table("disc", true);
-  const DiscDefaults disc = readDisc(disc_table, nullptr);
+// The top-level defaults: [servo], [disc], [backbone], [tendons].
+Inherited readInherited(TableReader& top, RobotDescription& d) {
+  Inherited inherited;
+  TableReader servo = top.table("servo");
+  inherited.servo = readServoDefaults(servo, d.servo_psi_max_deg);
+  TableReader disc = top.table("disc", true);
+  inherited.disc = readDisc(disc, nullptr);
+  TableReader backbone = top.table("backbone", true);
+  inherited.backbone = readBackbone(backbone, nullptr, nullptr, inherited.backbone_source);
+  readTendonDefaults(top.table("tendons", true), inherited);
+  return inherited;
+}
 
-  TableReader backbone_table = top.table("backbone", true);
-  std::string backbone_source;
-  const BackboneStiffness backbone = readBackbone(backbone_table, nullptr, nullptr, backbone_source);
+// A segment's [segment.tendons]: its own angles and offsets (one for all or one per tendon).
+void readSegmentTendons(TableReader& seg, const Inherited& inherited, double disc_diameter_mm,
+                        std::vector<double>& angles_deg, std::vector<double>& offsets_mm) {
+  angles_deg = inherited.tendon_angles_deg;
+  TableReader t = seg.table("tendons");
+  if (const toml::array* a = t.array("angles_deg")) angles_deg = readAngles(t, "angles_deg", *a);
+  offsets_mm.assign(angles_deg.size(), inherited.tendon_offset_mm);
+  if (const toml::node* o = t.node("offset_mm")) {
+    if (auto a = o->as_array()) {
+      if (a->size() != angles_deg.size()) t.fail("offset_mm", "needs one value per tendon", o);
+      for (size_t k = 0; k < a->size(); ++k) {
+        offsets_mm[k] =
+            t.checkNumber("offset_mm[" + std::to_string(k) + "]", *a->get(k), 0.01, 200);
+      }
+    } else {
+      offsets_mm.assign(angles_deg.size(), t.checkNumber("offset_mm", *o, 0.01, 200));
+    }
+  }
+  t.finish();
+  for (size_t k = 0; k < offsets_mm.size(); ++k) {
+    if (offsets_mm[k] >= 0.5 * disc_diameter_mm) {
+      seg.fail("tendons", "tendon " + std::to_string(k) + " offset " +
+                              std::to_string(offsets_mm[k]) + " mm lies outside the disc (radius " +
+                              std::to_string(0.5 * disc_diameter_mm) + " mm)");
+    }
+  }
+}
 
-  TableReader tendon_table = top.table("tendons", true);
-  const toml::array* default_angles = tendon_table.array("angles_deg");
-  if (!default_angles) tendon_table.fail("angles_deg", "missing (required)");
-  const std::vector<double> angles = readAngles(tendon_table, "angles_deg", *default_angles);
-  const double offset = tendon_table.number("offset_mm", 0.01, 200, std::nullopt);
-  tendon_table.finish();
+// One tendon's servo: the segment's [segment.servo] values (one or one per tendon) over the
+// top-level [servo] defaults, then the checks that relate the fields.
+void readTendonServo(TableReader& seg, TableReader& seg_servo, const ServoDefaults& servo, int k,
+                     int n, ServoConfig& s) {
+  s.min_pulse_us = static_cast<uint16_t>(
+      servoValue(seg_servo, "min_pulse_us", k, n, 100, 3000, servo.min_pulse_us));
+  s.max_pulse_us = static_cast<uint16_t>(
+      servoValue(seg_servo, "max_pulse_us", k, n, 100, 3000, servo.max_pulse_us));
+  s.range_deg =
+      static_cast<float>(servoValue(seg_servo, "range_deg", k, n, 1, 360, servo.range_deg));
+  s.min_angle_deg =
+      static_cast<float>(servoValue(seg_servo, "min_angle_deg", k, n, 0, 360, servo.min_angle_deg));
+  s.max_angle_deg =
+      static_cast<float>(servoValue(seg_servo, "max_angle_deg", k, n, 0, 360, servo.max_angle_deg));
+  s.zero_deg = static_cast<float>(servoValue(seg_servo, "zero_deg", k, n, 0, 360, servo.zero_deg));
+  const double dir = servoValue(seg_servo, "direction", k, n, -1, 1, servo.direction);
+  if (dir != 1.0 && dir != -1.0) seg_servo.fail("direction", "must be 1 or -1");
+  s.direction = static_cast<int8_t>(dir);
+  s.speed_deg_per_s = static_cast<float>(
+      servoValue(seg_servo, "speed_deg_per_s", k, n, 1, 10000, servo.speed_deg_per_s));
+  const std::string tendon = " (tendon " + std::to_string(k) + ")";
+  if (s.min_pulse_us >= s.max_pulse_us) {
+    seg.fail("servo", "min_pulse_us must be below max_pulse_us" + tendon);
+  }
+  if (s.min_angle_deg >= s.max_angle_deg || s.max_angle_deg > s.range_deg) {
+    seg.fail("servo", "need 0 <= min_angle_deg < max_angle_deg <= range_deg" + tendon);
+  }
+  if (s.zero_deg < s.min_angle_deg || s.zero_deg > s.max_angle_deg) {
+    seg.fail("servo", "zero_deg must lie within [min_angle_deg, max_angle_deg]" + tendon);
+  }
+}
 
+// channels = [...] and [segment.servo]: one PCA9685 channel and one servo per tendon.
+void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
+                       const std::vector<double>& angles_deg, const std::vector<double>& offsets_mm,
+                       std::set<long>& channels_used, SegmentConfig& core) {
+  const int n = static_cast<int>(angles_deg.size());
+  core.tendon_count = static_cast<uint8_t>(n);
+  const toml::array* channels = seg.array("channels");
+  if (!channels) seg.fail("channels", "missing: one PCA9685 channel per tendon");
+  if (static_cast<int>(channels->size()) != n) {
+    seg.fail("channels", "needs one channel per tendon (" + std::to_string(n) + "), got " +
+                             std::to_string(channels->size()));
+  }
+  TableReader seg_servo = seg.table("servo");
+  for (int k = 0; k < n; ++k) {
+    TendonConfig& tendon = core.tendons[k];
+    tendon.angle_rad = static_cast<float>(angles_deg[k] * kDegToRad);
+    tendon.offset_mm = static_cast<float>(offsets_mm[k]);
+    const long ch =
+        seg.checkInteger("channels[" + std::to_string(k) + "]", *channels->get(k), 0, 15);
+    if (!channels_used.insert(ch).second) {
+      seg.fail("channels", "channel " + std::to_string(ch) + " is used twice");
+    }
+    tendon.servo.channel = static_cast<uint8_t>(ch);
+    readTendonServo(seg, seg_servo, servo, k, n, tendon.servo);
+  }
+  seg_servo.finish();
+}
+
+// One [[segment]] table: discs, backbone, tendons, bend limit, pulley, channels and servos.
+// Returns the pulley radius the file gives, if it gives one (else eq. (1) derives it later).
+std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
+                                  std::set<long>& channels_used, SegmentConfig& core,
+                                  SegmentPhysics& physics) {
+  TableReader seg_disc = seg.table("disc");
+  const DiscDefaults disc = readDisc(seg_disc, &inherited.disc);
+  core.disc_count = static_cast<uint8_t>(disc.count);
+  core.gap_mm = static_cast<float>(disc.gap_mm);
+  core.disc_height_mm = static_cast<float>(disc.height_mm);
+  physics.disc_diameter_mm = disc.diameter_mm;
+  physics.disc_mass_g = disc.mass_g;
+
+  TableReader seg_backbone = seg.table("backbone");
+  physics.backbone = readBackbone(seg_backbone, &inherited.backbone, &inherited.backbone_source,
+                                  physics.backbone_source);
+
+  std::vector<double> angles_deg, offsets_mm;
+  readSegmentTendons(seg, inherited, physics.disc_diameter_mm, angles_deg, offsets_mm);
+
+  core.max_bend_rad =
+      static_cast<float>(seg.number("max_bend_deg", 1, 360, std::nullopt) * kDegToRad);
+  std::optional<double> pulley_radius_mm;
+  if (seg.has("pulley_radius_mm")) {
+    pulley_radius_mm = seg.number("pulley_radius_mm", 0.5, 200, std::nullopt);
+  }
+  readSegmentServos(seg, inherited.servo, angles_deg, offsets_mm, channels_used, core);
+  seg.finish();
+  return pulley_radius_mm;
+}
+
+// The [[segment]] array: 1 to 6 segments, base first, then every pulley radius.
+void readSegments(TableReader& top, const Inherited& inherited, RobotDescription& d,
+                  std::set<long>& channels_used) {
   const toml::array* segments = top.array("segment");
-  if (!segments || segments->empty()) top.fail("segment", "missing: give 1 to 6 [[segment]] tables");
+  if (!segments || segments->empty()) {
+    top.fail("segment", "missing: give 1 to 6 [[segment]] tables");
+  }
   if (segments->size() > 6) {
-    top.fail("segment", "at most 6 segments are supported, got " + std::to_string(segments->size()));
+    top.fail("segment",
+             "at most 6 segments are supported, got " + std::to_string(segments->size()));
   }
   d.core.segment_count = static_cast<uint8_t>(segments->size());
-  std::set<long> channels_used;
   std::vector<std::optional<double>> given_radius(segments->size());
-
   for (size_t i = 0; i < segments->size(); ++i) {
     const std::string where = "segment[" + std::to_string(i) + "]";
-    auto seg_table = segments->get(i)->as_table();
-    if (!seg_table) top.fail("segment", where + " must be a table");
-    TableReader seg(path, seg_table, where);
-    SegmentConfig& core = d.core.segments[i];
+    auto table = segments->get(i)->as_table();
+    if (!table) top.fail("segment", where + " must be a table");
     SegmentPhysics physics;
-
-    TableReader seg_disc = seg.table("disc");
-    const DiscDefaults sd = readDisc(seg_disc, &disc);
-    core.disc_count = static_cast<uint8_t>(sd.count);
-    core.gap_mm = static_cast<float>(sd.gap_mm);
-    core.disc_height_mm = static_cast<float>(sd.height_mm);
-    physics.disc_diameter_mm = sd.diameter_mm;
-    physics.disc_mass_g = sd.mass_g;
-
-    TableReader seg_backbone = seg.table("backbone");
-    physics.backbone = readBackbone(seg_backbone, &backbone, &backbone_source, physics.backbone_source);
-
-    std::vector<double> seg_angles = angles;
-    std::vector<double> seg_offsets(angles.size(), offset);
-    TableReader seg_tendons = seg.table("tendons");
-    if (const toml::array* a = seg_tendons.array("angles_deg")) {
-      seg_angles = readAngles(seg_tendons, "angles_deg", *a);
-      seg_offsets.assign(seg_angles.size(), offset);
-    }
-    if (const toml::node* o = seg_tendons.node("offset_mm")) {
-      if (auto a = o->as_array()) {
-        if (a->size() != seg_angles.size()) seg_tendons.fail("offset_mm", "needs one value per tendon", o);
-        for (size_t k = 0; k < a->size(); ++k) {
-          seg_offsets[k] = seg_tendons.checkNumber("offset_mm[" + std::to_string(k) + "]", *a->get(k), 0.01, 200);
-        }
-      } else {
-        seg_offsets.assign(seg_angles.size(), seg_tendons.checkNumber("offset_mm", *o, 0.01, 200));
-      }
-    }
-    seg_tendons.finish();
-    const int n = static_cast<int>(seg_angles.size());
-    core.tendon_count = static_cast<uint8_t>(n);
-    for (int k = 0; k < n; ++k) {
-      if (seg_offsets[k] >= 0.5 * physics.disc_diameter_mm) {
-        seg.fail("tendons", "tendon " + std::to_string(k) + " offset " + std::to_string(seg_offsets[k]) +
-                                " mm lies outside the disc (radius " +
-                                std::to_string(0.5 * physics.disc_diameter_mm) + " mm)");
-      }
-    }
-
-    core.max_bend_rad = static_cast<float>(seg.number("max_bend_deg", 1, 360, std::nullopt) * kDegToRad);
-    if (seg.has("pulley_radius_mm")) given_radius[i] = seg.number("pulley_radius_mm", 0.5, 200, std::nullopt);
-
-    const toml::array* channels = seg.array("channels");
-    if (!channels) seg.fail("channels", "missing: one PCA9685 channel per tendon");
-    if (static_cast<int>(channels->size()) != n) {
-      seg.fail("channels", "needs one channel per tendon (" + std::to_string(n) + "), got " +
-                               std::to_string(channels->size()));
-    }
-    TableReader seg_servo = seg.table("servo");
-    for (int k = 0; k < n; ++k) {
-      TendonConfig& tendon = core.tendons[k];
-      tendon.angle_rad = static_cast<float>(seg_angles[k] * kDegToRad);
-      tendon.offset_mm = static_cast<float>(seg_offsets[k]);
-      ServoConfig& s = tendon.servo;
-      const long ch = seg.checkInteger("channels[" + std::to_string(k) + "]", *channels->get(k), 0, 15);
-      if (!channels_used.insert(ch).second) {
-        seg.fail("channels", "channel " + std::to_string(ch) + " is used twice");
-      }
-      s.channel = static_cast<uint8_t>(ch);
-      s.min_pulse_us = static_cast<uint16_t>(servoValue(seg_servo, "min_pulse_us", k, n, 100, 3000, servo.min_pulse_us));
-      s.max_pulse_us = static_cast<uint16_t>(servoValue(seg_servo, "max_pulse_us", k, n, 100, 3000, servo.max_pulse_us));
-      s.range_deg = static_cast<float>(servoValue(seg_servo, "range_deg", k, n, 1, 360, servo.range_deg));
-      s.min_angle_deg = static_cast<float>(servoValue(seg_servo, "min_angle_deg", k, n, 0, 360, servo.min_angle_deg));
-      s.max_angle_deg = static_cast<float>(servoValue(seg_servo, "max_angle_deg", k, n, 0, 360, servo.max_angle_deg));
-      s.zero_deg = static_cast<float>(servoValue(seg_servo, "zero_deg", k, n, 0, 360, servo.zero_deg));
-      const double dir = servoValue(seg_servo, "direction", k, n, -1, 1, servo.direction);
-      if (dir != 1.0 && dir != -1.0) seg_servo.fail("direction", "must be 1 or -1");
-      s.direction = static_cast<int8_t>(dir);
-      s.speed_deg_per_s = static_cast<float>(servoValue(seg_servo, "speed_deg_per_s", k, n, 1, 10000, servo.speed_deg_per_s));
-      if (s.min_pulse_us >= s.max_pulse_us) {
-        seg.fail("servo", "min_pulse_us must be below max_pulse_us (tendon " + std::to_string(k) + ")");
-      }
-      if (s.min_angle_deg >= s.max_angle_deg || s.max_angle_deg > s.range_deg) {
-        seg.fail("servo", "need 0 <= min_angle_deg < max_angle_deg <= range_deg (tendon " + std::to_string(k) + ")");
-      }
-      if (s.zero_deg < s.min_angle_deg || s.zero_deg > s.max_angle_deg) {
-        seg.fail("servo", "zero_deg must lie within [min_angle_deg, max_angle_deg] (tendon " + std::to_string(k) + ")");
-      }
-    }
-    seg_servo.finish();
-    seg.finish();
+    given_radius[i] = readSegment(TableReader(top.file(), table, where), inherited, channels_used,
+                                  d.core.segments[i], physics);
     d.physics.push_back(physics);
   }
 
   // Pulley radii: given, or eq. (1) R_i psi_max = sum_{j<=i} S_j,max.
   const float psi_max_rad = static_cast<float>(d.servo_psi_max_deg * kDegToRad);
   for (int i = 0; i < d.core.segment_count; ++i) {
-    const float radius = given_radius[i] ? static_cast<float>(*given_radius[i])
-                                         : pulleyRadius_mm(d.core, static_cast<uint8_t>(i), psi_max_rad);
+    const float radius = given_radius[i]
+                             ? static_cast<float>(*given_radius[i])
+                             : pulleyRadius_mm(d.core, static_cast<uint8_t>(i), psi_max_rad);
     d.pulley_radius_derived.push_back(!given_radius[i].has_value());
     for (int k = 0; k < d.core.segments[i].tendon_count; ++k) {
       d.core.segments[i].tendons[k].servo.pulley_radius_mm = radius;
     }
   }
+}
 
-  TableReader gripper = top.table("gripper");
-  GripperConfig& g = d.core.gripper;
+// [gripper]: an optional 13th servo on a channel no tendon uses.
+void readGripper(TableReader gripper, const ServoDefaults& servo,
+                 const std::set<long>& channels_used, GripperConfig& g) {
   if (gripper.has("channel")) {
     const long ch = gripper.integer("channel", 0, 15, std::nullopt);
-    if (channels_used.count(ch)) gripper.fail("channel", "channel " + std::to_string(ch) + " is already a tendon's");
+    if (channels_used.count(ch)) {
+      gripper.fail("channel", "channel " + std::to_string(ch) + " is already a tendon's");
+    }
     g.channel = static_cast<uint8_t>(ch);
   } else {
     g.channel = kNoChannel;
   }
-  g.min_pulse_us = static_cast<uint16_t>(gripper.number("min_pulse_us", 100, 3000, servo.min_pulse_us));
-  g.max_pulse_us = static_cast<uint16_t>(gripper.number("max_pulse_us", 100, 3000, servo.max_pulse_us));
+  g.min_pulse_us =
+      static_cast<uint16_t>(gripper.number("min_pulse_us", 100, 3000, servo.min_pulse_us));
+  g.max_pulse_us =
+      static_cast<uint16_t>(gripper.number("max_pulse_us", 100, 3000, servo.max_pulse_us));
   g.range_deg = static_cast<float>(gripper.number("range_deg", 1, 360, servo.range_deg));
   g.open_deg = static_cast<float>(gripper.number("open_deg", 0, g.range_deg, 0.0));
   g.closed_deg = static_cast<float>(gripper.number("closed_deg", 0, g.range_deg, g.range_deg / 2));
-  if (g.min_pulse_us >= g.max_pulse_us) gripper.fail("min_pulse_us", "must be below max_pulse_us");
+  if (g.min_pulse_us >= g.max_pulse_us) {
+    gripper.fail("min_pulse_us", "must be below max_pulse_us");
+  }
   gripper.finish();
+}
 
-  TableReader bom = top.table("bom");
+// [bom]: the currency and one {part, quantity, cost} table per item.
+void readBom(TableReader bom, RobotDescription& d) {
   d.currency = bom.string("currency", std::string("GBP"));
   if (const toml::array* items = bom.array("items")) {
     for (size_t k = 0; k < items->size(); ++k) {
       auto item = items->get(k)->as_table();
-      const std::string where = bom.field("items[" + std::to_string(k) + "]");
       if (!item) bom.fail("items", "entry " + std::to_string(k) + " must be a table");
-      TableReader it(path, item, where);
+      TableReader it(bom.file(), item, bom.field("items[" + std::to_string(k) + "]"));
       BomItem b;
       b.part = it.string("part", std::nullopt);
       b.quantity = it.string("quantity", std::string("1"));
@@ -502,6 +564,39 @@ RobotDescription parseRobotDescription(const std::string& text, const std::strin
     }
   }
   bom.finish();
+}
+
+toml::table parseToml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream out;
+    out << path << ":" << e.source().begin.line << ":" << e.source().begin.column
+        << ": syntax error: " << e.description();
+    throw DescriptionError(out.str());
+  }
+}
+
+}  // namespace
+
+double RobotDescription::spineLength_mm() const {
+  double length = 0;
+  for (int i = 0; i < core.segment_count; ++i) length += segmentLength_mm(core.segments[i]);
+  return length;
+}
+
+RobotDescription parseRobotDescription(const std::string& text, const std::string& path) {
+  const toml::table root = parseToml(text, path);
+  RobotDescription d;
+  d.source_path = path;
+  TableReader top(path, &root, "");
+  readTopLevel(top, root, d);
+  readPca9685(top.table("pca9685"), d.core.pca9685);
+  const Inherited inherited = readInherited(top, d);
+  std::set<long> channels_used;
+  readSegments(top, inherited, d, channels_used);
+  readGripper(top.table("gripper"), inherited.servo, channels_used, d.core.gripper);
+  readBom(top.table("bom"), d);
   top.finish();
   return d;
 }
