@@ -1,9 +1,18 @@
 cmake_minimum_required(VERSION 3.18)
-project(endo_toolkit VERSION 0.1.0 LANGUAGES C CXX)
+project(endo_toolkit VERSION 1.1.0 LANGUAGES C CXX)
 
 # ENDO toolkit: one portable core (src/endo/core, also compiled by avr-g++ for the firmware),
 # the host library (host/), the command-line tool (tools/), the digital twin (twin/), tests and
 # benchmarks. See README.md.
+
+# One version for the toolkit and the Arduino library: `endo --version` prints this one, and the
+# library's metadata must agree with it.
+foreach(metadata library.properties library.json)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${metadata} metadata_text)
+  if(NOT metadata_text MATCHES "version\"?[ :=\"]+${PROJECT_VERSION}[\"\n]")
+    message(FATAL_ERROR "${metadata}: version differs from project(VERSION ${PROJECT_VERSION})")
+  endif()
+endforeach()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -43,8 +43,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
 endif()
 
 # The `endo` tool as a user runs it: exit codes and messages for good and bad input.
+# FAIL: must exit non-zero; EXIT N: must exit with exactly N (tools/endo/exit_codes.hpp).
 function(endo_cli_test name)
-  cmake_parse_arguments(T "FAIL" "MATCH" "ARGS" ${ARGN})
+  cmake_parse_arguments(T "FAIL" "MATCH;EXIT" "ARGS" ${ARGN})
   add_test(NAME cli_${name} COMMAND $<TARGET_FILE:endo> ${T_ARGS})
   set_tests_properties(cli_${name} PROPERTIES LABELS cli)
   if(T_MATCH)
@@ -54,6 +55,12 @@ function(endo_cli_test name)
     # A failing command must exit non-zero AND say why: run it through a checker.
     add_test(NAME cli_${name}_exit COMMAND sh -c "! \"$0\" \"$@\" >/dev/null 2>&1" $<TARGET_FILE:endo> ${T_ARGS})
     set_tests_properties(cli_${name}_exit PROPERTIES LABELS cli)
+  endif()
+  if(DEFINED T_EXIT)
+    add_test(NAME cli_${name}_code COMMAND sh -c
+      "\"$0\" \"$@\" >/dev/null 2>&1; rc=$?; [ $rc -eq ${T_EXIT} ] || { echo exit $rc, expected ${T_EXIT}; exit 1; }"
+      $<TARGET_FILE:endo> ${T_ARGS})
+    set_tests_properties(cli_${name}_code PROPERTIES LABELS cli)
   endif()
 endfunction()
 
@@ -78,3 +85,21 @@ set_tests_properties(lint PROPERTIES LABELS lint TIMEOUT 900)
 endo_cli_test(workspace ARGS workspace --out ${CMAKE_CURRENT_BINARY_DIR}/cli_workspace
   MATCH "reached +1544.*skipped below base +184.*figure .*workspace.png")
 endo_cli_test(workspace_bad_density FAIL ARGS workspace --directions 0 MATCH "directions")
+
+# CLI conventions (tools/endo/exit_codes.hpp, common.hpp): one exit-code table, CLI11's parse
+# errors with the tool's prefix, `--robot FILE` on every robot-using command.
+endo_cli_test(help_exit_codes ARGS --help MATCH "Exit codes.*64 +usage error")
+endo_cli_test(version ARGS --version MATCH "^endo ${PROJECT_VERSION}")
+endo_cli_test(parse_error_prefixed FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 0 0 0 --mapping wrong
+  MATCH "^endo: fk: --mapping: wrong not in")
+endo_cli_test(unknown_option FAIL EXIT 64 ARGS design --colour MATCH "^endo: design: .*--colour")
+endo_cli_test(unknown_command_code FAIL EXIT 64 ARGS fly MATCH "unknown command 'fly'")
+endo_cli_test(wrong_count_code FAIL EXIT 64 ARGS fk --theta1 0 --theta2 30 MATCH "^endo: the robot has 3")
+endo_cli_test(bad_robot_file_code FAIL EXIT 2 ARGS fk --robot ${bad_robot} --theta1 0 --theta2 0
+  MATCH "bad_robot.toml.*colour.*unknown field")
+endo_cli_test(design_robot_flag ARGS design --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
+  MATCH "Total +100.74 GBP")
+endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot} MATCH "colour")
+endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
+  MATCH "kEndoRobot")
+endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "endo/host/firmware_config.hpp"
 #include "endo/host/robot_description.hpp"
 
@@ -18,7 +19,7 @@ void addFirmwareConfigCommand(CLI::App& app) {
   auto robot_path = std::make_shared<std::string>();
   auto out_path = std::make_shared<std::string>();
   auto options = std::make_shared<host::FirmwareConfigOptions>();
-  cmd->add_option("robot-file", *robot_path, "Robot description (default: robots/endo.toml)");
+  addRobotOption(cmd, *robot_path);
   cmd->add_option("--out,-o", *out_path, "Write the header here (default: standard output)");
   cmd->add_option("--name", options->variable, "Name of the RobotConfig constant")
       ->capture_default_str();
@@ -30,8 +31,7 @@ void addFirmwareConfigCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--guard", options->guard, "Include guard macro")->capture_default_str();
   cmd->callback([robot_path, out_path, options] {
-    const std::string path = robot_path->empty() ? host::defaultRobotPath() : *robot_path;
-    const host::RobotDescription robot = host::loadRobotDescription(path);
+    const host::RobotDescription robot = loadRobot(*robot_path);
     const std::string header = host::firmwareConfigHeader(robot, *options);
     if (out_path->empty()) {
       std::fwrite(header.data(), 1, header.size(), stdout);

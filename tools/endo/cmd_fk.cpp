@@ -46,7 +46,7 @@ struct ModelOutput {
 };
 
 Eigen::Vector3d vector3(const std::vector<double>& v, const char* what) {
-  if (v.size() != 3) throw std::invalid_argument(std::string(what) + " takes 3 values (x y z)");
+  if (v.size() != 3) throw UsageError(std::string(what) + " takes 3 values (x y z)");
   return {v[0], v[1], v[2]};
 }
 
@@ -69,10 +69,10 @@ void runFk(const FkArgs& args) {
   const host::RobotDescription robot = loadRobot(args.robot_path);
   const bool by_tension = !args.tensions.empty();
   if (by_tension && args.model != "cosserat") {
-    throw std::invalid_argument("--tensions drives the Cosserat model: add --model cosserat");
+    throw UsageError("--tensions drives the Cosserat model: add --model cosserat");
   }
   if (!by_tension && (args.theta1.empty() || args.theta2.empty())) {
-    throw std::invalid_argument("give the configuration (--theta1 and --theta2) or, with --model cosserat, --tensions");
+    throw UsageError("give the configuration (--theta1 and --theta2) or, with --model cosserat, --tensions");
   }
   const Pose pose = by_tension ? straightPose() : poseFromAngles(robot, args.theta1, args.theta2, args.radians);
   const Mapping mapping = parseMapping(args.mapping.empty() ? robot.default_mapping : args.mapping);
@@ -97,7 +97,7 @@ void runFk(const FkArgs& args) {
       int total = 0;
       for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
       if (static_cast<int>(args.tensions.size()) != total) {
-        throw std::invalid_argument("--tensions needs one value per tendon (" + std::to_string(total) +
+        throw UsageError("--tensions needs one value per tendon (" + std::to_string(total) +
                                     "), segment by segment, base first");
       }
       mechanics::TendonValues tensions;
@@ -193,7 +193,7 @@ void runFk(const FkArgs& args) {
 void addFkCommand(CLI::App& app) {
   auto args = std::make_shared<FkArgs>();
   auto* cmd = app.add_subcommand("fk", "Forward kinematics of one configuration: disc frames, tip, tendon pulls and servo commands");
-  cmd->add_option("--robot", args->robot_path, "Robot description (default: robots/endo.toml)");
+  addRobotOption(cmd, args->robot_path);
   cmd->add_option("--theta1", args->theta1, "Bending direction of each segment, base first (deg)")->expected(1, 6);
   cmd->add_option("--theta2", args->theta2, "Bending angle of each segment, base first (deg)")->expected(1, 6);
   cmd->add_flag("--rad", args->radians, "Angles are in radians");

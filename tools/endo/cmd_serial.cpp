@@ -92,7 +92,7 @@ int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bo
       if (!reply.ok) {
         std::fprintf(stderr, "endo: '%s' rejected: %s\n", line.c_str(),
                      reply.errorReason().c_str());
-        rc = 1;
+        rc = kExitFailed;
         if (!keep_going) {
           return rc;
         }
@@ -160,21 +160,6 @@ std::vector<std::string> readScript(const std::string& path) {
 }
 
 }  // namespace
-
-int exitCodeFor(const SerialError& e) {
-  switch (e.kind()) {
-    case SerialError::Kind::kOpen:
-      return 5;
-    case SerialError::Kind::kDisconnected:
-      return 3;
-    case SerialError::Kind::kTimeout:
-    case SerialError::Kind::kSilent:
-      return 4;
-    case SerialError::Kind::kIo:
-      return 3;
-  }
-  return 1;
-}
 
 void addSerialCommands(CLI::App& app) {
   auto settings = std::make_shared<SerialSettings>();

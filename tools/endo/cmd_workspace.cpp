@@ -44,7 +44,7 @@ std::vector<host::WorkspaceSample> exploreOnDevice(const WorkspaceArgs& args, co
     throw CLI::RuntimeError(exitCodeFor(e));
   } catch (const host::DeviceError& e) {
     std::fprintf(stderr, "\nendo: workspace --device: %s\n", e.what());
-    throw CLI::RuntimeError(1);
+    throw CLI::RuntimeError(kExitFailed);
   }
   *total = run.composed;
   counted->skipped_below_base = run.skipped_below_base;
@@ -128,7 +128,7 @@ void addWorkspaceCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "workspace",
       "The paper's workspace exploration: 1728 motions (4 directions x 3 bends per segment, nested), CSV, summary and four-view figure");
-  cmd->add_option("--robot", args->robot_path, "Robot description (default: robots/endo.toml)");
+  addRobotOption(cmd, args->robot_path);
   cmd->add_option("--out", args->out_dir, "Output folder for workspace.csv and workspace.png")->capture_default_str();
   cmd->add_option("--mapping", args->mapping, "Tendon mapping for the servo commands: paper or cc (default: the robot file's)")
       ->check(CLI::IsMember({"paper", "cc"}));

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "endo/host/serial_port.hpp"
+#include "exit_codes.hpp"
 
 namespace endo::tool {
 
@@ -15,8 +15,5 @@ void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
-
-/// Exit code of a serial failure (cmd_serial.cpp): 3 disconnected, 4 silent or timeout, 5 open.
-int exitCodeFor(const host::SerialError& e);
 
 }  // namespace endo::tool

@@ -12,6 +12,13 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
+CLI::Option* addRobotOption(CLI::App* cmd, std::string& path) {
+  return cmd
+      ->add_option("robot-file,--robot", path,
+                   "Robot description file (default: robots/endo.toml or $ENDO_ROBOT)")
+      ->type_name("FILE");
+}
+
 host::RobotDescription loadRobot(const std::string& path) {
   return host::loadRobotDescription(path.empty() ? host::defaultRobotPath() : path);
 }
@@ -19,14 +26,14 @@ host::RobotDescription loadRobot(const std::string& path) {
 Mapping parseMapping(const std::string& name) {
   if (name == "paper") return Mapping::kPaper;
   if (name == "cc") return Mapping::kConstantCurvature;
-  throw std::invalid_argument("unknown mapping \"" + name + "\" (use paper or cc)");
+  throw UsageError("unknown mapping \"" + name + "\" (use paper or cc)");
 }
 
 host::ShapeModel parseShapeModel(const std::string& name) {
   if (name == "cc") return host::ShapeModel::kConstantCurvature;
   if (name == "pcc") return host::ShapeModel::kPiecewiseConstantCurvature;
   if (name == "cosserat") return host::ShapeModel::kCosserat;
-  throw std::invalid_argument("unknown model \"" + name + "\" (use cc, pcc or cosserat)");
+  throw UsageError("unknown model \"" + name + "\" (use cc, pcc or cosserat)");
 }
 
 std::string describeModel(const host::ExplorationOptions& options) {
@@ -42,9 +49,9 @@ Pose poseFromAngles(const host::RobotDescription& robot, const std::vector<doubl
                     const std::vector<double>& theta2, bool radians) {
   const size_t n = static_cast<size_t>(robot.segmentCount());
   if (theta1.size() != n || theta2.size() != n) {
-    throw std::invalid_argument("the robot has " + std::to_string(n) +
-                                " segments: give --theta1 and --theta2 with one value each (got " +
-                                std::to_string(theta1.size()) + " and " + std::to_string(theta2.size()) + ")");
+    throw UsageError("the robot has " + std::to_string(n) +
+                     " segments: give --theta1 and --theta2 with one value each (got " +
+                     std::to_string(theta1.size()) + " and " + std::to_string(theta2.size()) + ")");
   }
   const double scale = radians ? 1.0 : kPi / 180.0;
   Pose pose = straightPose();
@@ -88,25 +95,28 @@ void printDesign(const host::RobotDescription& robot, bool json) {
     return;
   }
   std::printf("Robot: %s\nFile:  %s\n\n", robot.name.c_str(), robot.source_path.c_str());
-  std::printf("Spine: %d segments, %.1f mm straight\n\n", robot.segmentCount(), report.spine_length_mm);
+  std::printf("Spine: %d segments, %.1f mm straight\n\n", robot.segmentCount(),
+              report.spine_length_mm);
   std::printf("Pulleys, eq. (1): R_i * psi_max = sum_{j<=i} S_j,max with psi_max = %.0f deg\n",
               robot.servo_psi_max_deg);
   std::printf("  seg  length  max bend  S_max    sum S_max  pulley R      tendon in spine\n");
   for (size_t i = 0; i < report.segments.size(); ++i) {
     const host::SegmentDesign& s = report.segments[i];
     std::printf("  %3zu  %5.1f mm  %5.1f deg  %5.2f mm  %6.2f mm  %6.2f mm %-6s  %6.1f mm\n", i + 1,
-                s.length_mm, s.max_bend_deg, s.max_pull_mm, s.cumulative_pull_mm, s.pulley_radius_mm,
-                s.pulley_derived ? "(eq.1)" : "(file)", s.tendon_rest_length_mm);
+                s.length_mm, s.max_bend_deg, s.max_pull_mm, s.cumulative_pull_mm,
+                s.pulley_radius_mm, s.pulley_derived ? "(eq.1)" : "(file)",
+                s.tendon_rest_length_mm);
   }
-  std::printf("\nServo angles used (%d sweep poses: all segments at max bend in 72 directions, the\n"
-              "1728-motion exploration grid, and straight); clamped = poses where a servo hit a limit\n",
-              report.sweep_poses);
+  std::printf(
+      "\nServo angles used (%d sweep poses: all segments at max bend in 72 directions, the\n"
+      "1728-motion exploration grid, and straight); clamped = poses where a servo hit a limit\n",
+      report.sweep_poses);
   std::printf("  seg  paper mapping               constant-curvature mapping\n");
   for (size_t i = 0; i < report.segments.size(); ++i) {
     const host::SegmentDesign& s = report.segments[i];
-    std::printf("  %3zu  %6.1f .. %6.1f deg  %4d clamped   %6.1f .. %6.1f deg  %4d clamped\n", i + 1,
-                s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg, s.cc.max_deg,
-                s.cc.clamped_poses);
+    std::printf("  %3zu  %6.1f .. %6.1f deg  %4d clamped   %6.1f .. %6.1f deg  %4d clamped\n",
+                i + 1, s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg,
+                s.cc.max_deg, s.cc.clamped_poses);
   }
   std::printf("\nBill of materials (paper, Table I)\n");
   for (const host::BomItem& item : robot.bom) {

@@ -4,14 +4,23 @@
  */
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <string>
 #include <vector>
 
 #include "endo/core/mapping.h"
 #include "endo/host/robot_description.hpp"
 #include "endo/host/workspace.hpp"
+#include "exit_codes.hpp"
 
 namespace endo::tool {
+
+/**
+ * Adds the robot file option every robot-using command takes: `--robot FILE`, with a
+ * positional `ROBOT_FILE` accepted as an alias. Empty (neither given) means the default ENDO
+ * (robots/endo.toml, or $ENDO_ROBOT); pass the string to loadRobot().
+ */
+CLI::Option* addRobotOption(CLI::App* cmd, std::string& path);
 
 /// Loads the robot file, or the default ENDO description when path is empty.
 host::RobotDescription loadRobot(const std::string& path);

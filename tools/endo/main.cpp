@@ -1,4 +1,5 @@
-// endo: the ENDO toolkit's command-line tool. `endo --help` lists the subcommands.
+// endo: the ENDO toolkit's command-line tool. `endo --help` lists the subcommands and the
+// exit codes (exit_codes.hpp) every one of them uses.
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -8,15 +9,34 @@
 
 namespace {
 
+using namespace endo::tool;
+
+// CLI11's own parse errors (unknown option, a value not in a set, a missing argument) get the
+// tool's prefix and the usage exit code; --help, --version and a command's own exit code
+// (CLI::RuntimeError) pass through CLI11's handling.
+int parseFailure(CLI::App& app, const CLI::ParseError& e) {
+  const std::string name = e.get_name();
+  if (name == "CallForHelp" || name == "CallForAllHelp" || name == "CallForVersion" ||
+      name == "RuntimeError") {
+    return app.exit(e);
+  }
+  std::string command;
+  for (const CLI::App* sub : app.get_subcommands()) command = " " + sub->get_name();
+  std::fprintf(stderr, "endo:%s%s %s (see endo%s --help)\n", command.c_str(),
+               command.empty() ? "" : ":", e.what(), command.c_str());
+  return kExitUsage;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"endo: design, simulate and drive the ENDO continuum robot"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "endo 0.1.0");
-  endo::tool::addDesignCommand(app);
-  endo::tool::addFkCommand(app);
-  endo::tool::addFirmwareConfigCommand(app);
-  endo::tool::addWorkspaceCommand(app);
-  endo::tool::addSerialCommands(app);
+  app.set_version_flag("--version", std::string("endo ") + ENDO_VERSION);
+  app.footer(exitCodeTable());
+  addDesignCommand(app);
+  addFkCommand(app);
+  addFirmwareConfigCommand(app);
+  addWorkspaceCommand(app);
+  addSerialCommands(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
@@ -27,16 +47,17 @@ int run(int argc, char** argv) {
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
     if (!known) {
-      std::fprintf(stderr, "endo: unknown command '%s' (commands: %s; see endo --help)\n", argv[1], names.c_str());
-      return 2;
+      std::fprintf(stderr, "endo: unknown command '%s' (commands: %s; see endo --help)\n", argv[1],
+                   names.c_str());
+      return kExitUsage;
     }
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return parseFailure(app, e);
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -46,12 +67,15 @@ int main(int argc, char** argv) {
     return run(argc, argv);
   } catch (const endo::host::DescriptionError& e) {
     std::fprintf(stderr, "endo: %s\n", e.what());
-    return 2;
+    return kExitRobotFile;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "endo: %s\n", e.what());
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "endo: error: %s\n", e.what());
-    return 1;
+    return kExitFailed;
   } catch (...) {
     std::fprintf(stderr, "endo: error: unknown exception\n");
-    return 1;
+    return kExitFailed;
   }
 }
