@@ -15,6 +15,8 @@ void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
+void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
+void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 
 /// Exit code of a serial failure (cmd_serial.cpp): 3 disconnected, 4 silent or timeout, 5 open.
 int exitCodeFor(const host::SerialError& e);

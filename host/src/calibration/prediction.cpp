@@ -1,0 +1,294 @@
+// Tip predictions for calibration: commands -> tendon displacements -> model -> tracker point.
+#include "endo/host/calibration/prediction.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "endo/core/actuation.h"
+#include "endo/core/mapping.h"
+#include "endo/host/mechanics/pcc.hpp"
+
+namespace endo::host::calibration {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+
+using mechanics::TendonValues;
+
+const TendonCorrection& tendonCorrection(const RobotDescription& robot, int segment, int tendon) {
+  static const TendonCorrection kNone{};
+  if (segment >= static_cast<int>(robot.corrections.size())) return kNone;
+  const auto& tendons = robot.corrections[static_cast<size_t>(segment)].tendons;
+  return tendon < static_cast<int>(tendons.size()) ? tendons[static_cast<size_t>(tendon)] : kNone;
+}
+
+const SegmentCorrection& segmentCorrection(const RobotDescription& robot, int segment) {
+  static const SegmentCorrection kNone{};
+  return segment < static_cast<int>(robot.corrections.size())
+             ? robot.corrections[static_cast<size_t>(segment)]
+             : kNone;
+}
+
+// The description a model sees: tendon angle and radial offsets and stiffness scales applied.
+// (Zero offsets and compliance act on the displacements, in the models below.)
+RobotDescription correctedDescription(const RobotDescription& robot) {
+  RobotDescription out = robot;
+  for (int s = 0; s < robot.segmentCount(); ++s) {
+    SegmentConfig& seg = out.core.segments[s];
+    for (int k = 0; k < seg.tendon_count; ++k) {
+      const TendonCorrection& c = tendonCorrection(robot, s, k);
+      seg.tendons[k].angle_rad += static_cast<float>(c.angle_offset_deg * kDegToRad);
+      seg.tendons[k].offset_mm += static_cast<float>(c.radial_offset_mm);
+    }
+    if (s < static_cast<int>(out.physics.size())) {
+      const SegmentCorrection& c = segmentCorrection(robot, s);
+      BackboneStiffness& b = out.physics[static_cast<size_t>(s)].backbone;
+      b.bending_inertia_mm4 *= c.bending_stiffness_scale;
+      b.area_mm2 *= c.axial_stiffness_scale;
+      b.polar_inertia_mm4 *= c.torsion_stiffness_scale;
+    }
+  }
+  return out;
+}
+
+// Constant curvature from tendon displacements (see the header): unknowns per segment
+// x_j = (bend_x_rad, bend_y_rad, shortening_mm), energy 1/2 x' H x with H = diag(EI/Lf,
+// EI/Lf, EA/Lf) over the flexible length Lf of the gaps. Tendon (i, k) is shortened along its
+// path by a_ik . x = sum_{j <= i} (r cos(beta) bx_j + r sin(beta) by_j + e_j); the servo lets
+// it be at most L0 - d (plus its stretch c tau), so a_ik . x + c tau >= d with tension tau >= 0
+// and tau (a . x + c tau - d) = 0. The dual in the tensions, max tau'd - 1/2 tau'(A H^-1 A' +
+// C) tau over tau >= 0, is solved by projected Gauss-Seidel (Hildreth), warm-started with the
+// previous row's tensions: x = H^-1 A' tau.
+class DisplacementCc {
+ public:
+  explicit DisplacementCc(const RobotDescription& corrected, const RobotDescription& robot)
+      : robot_(corrected) {
+    const int n = corrected.segmentCount();
+    dim_ = 3 * n;
+    hinv_.assign(static_cast<size_t>(dim_), 0.0);
+    for (int j = 0; j < n; ++j) {
+      const SegmentConfig& seg = corrected.core.segments[j];
+      const double flexible_mm = seg.disc_count * seg.gap_mm;
+      const BackboneStiffness& b = corrected.physics[static_cast<size_t>(j)].backbone;
+      hinv_[static_cast<size_t>(3 * j)] = flexible_mm / b.bendingStiffness();
+      hinv_[static_cast<size_t>(3 * j + 1)] = flexible_mm / b.bendingStiffness();
+      hinv_[static_cast<size_t>(3 * j + 2)] = flexible_mm / b.axialStiffness();
+    }
+    for (int i = 0; i < n; ++i) {
+      const SegmentConfig& seg = corrected.core.segments[i];
+      for (int k = 0; k < seg.tendon_count; ++k) {
+        Row row;
+        row.segment = i;
+        row.tendon = k;
+        row.a.assign(static_cast<size_t>(dim_), 0.0);
+        const double r = seg.tendons[k].offset_mm, beta = seg.tendons[k].angle_rad;
+        for (int j = 0; j <= i; ++j) {
+          row.a[static_cast<size_t>(3 * j)] = r * std::cos(beta);
+          row.a[static_cast<size_t>(3 * j + 1)] = r * std::sin(beta);
+          row.a[static_cast<size_t>(3 * j + 2)] = 1.0;
+        }
+        const TendonCorrection& c = tendonCorrection(robot, i, k);
+        // A tiny compliance keeps the dual strictly concave when tendons are redundant.
+        row.compliance = std::max(c.compliance_mm_per_N, 0.0) + 1e-7;
+        row.zero_mm = c.zero_offset_mm;
+        double q = row.compliance;
+        for (int d = 0; d < dim_; ++d)
+          q += row.a[static_cast<size_t>(d)] * row.a[static_cast<size_t>(d)] *
+               hinv_[static_cast<size_t>(d)];
+        row.q = q;
+        rows_.push_back(std::move(row));
+      }
+    }
+    tension_.assign(rows_.size(), 0.0);
+  }
+
+  // Solves one row; returns false when the iteration did not settle.
+  bool solve(const TendonValues& pulls, Pose& pose, RobotConfig& shape, std::string& message) {
+    std::vector<double> x(static_cast<size_t>(dim_), 0.0);
+    for (size_t t = 0; t < rows_.size(); ++t) addColumn(x, t, tension_[t]);
+    const int kMaxSweeps = 20000;
+    bool settled = false;
+    int sweep = 0;
+    for (; sweep < kMaxSweeps && !settled; ++sweep) {
+      double change = 0;
+      for (size_t t = 0; t < rows_.size(); ++t) {
+        const Row& row = rows_[t];
+        const double d = pulls(row.segment, row.tendon) + row.zero_mm;
+        double ax = 0;
+        for (int j = 0; j < dim_; ++j)
+          ax += row.a[static_cast<size_t>(j)] * x[static_cast<size_t>(j)];
+        const double gap = d - ax - row.compliance * tension_[t];
+        const double updated = std::max(0.0, tension_[t] + gap / row.q);
+        const double delta = updated - tension_[t];
+        if (delta != 0) {
+          addColumn(x, t, delta);
+          tension_[t] = updated;
+          change = std::max(change, std::abs(delta) * row.q);  // length change it made, mm
+        }
+      }
+      settled = change < 1e-10;
+    }
+    if (!settled) {
+      std::fill(tension_.begin(), tension_.end(), 0.0);  // the next row starts cold
+      message = "constant curvature from displacements: tensions did not settle in " +
+                std::to_string(kMaxSweeps) + " sweeps";
+      return false;
+    }
+    shape = robot_.core;
+    pose = straightPose();
+    for (int j = 0; j < robot_.segmentCount(); ++j) {
+      const double bx = x[static_cast<size_t>(3 * j)], by = x[static_cast<size_t>(3 * j + 1)];
+      pose.theta2_rad[j] = static_cast<float>(std::hypot(bx, by));
+      pose.theta1_rad[j] = static_cast<float>(std::atan2(by, bx));
+      SegmentConfig& seg = shape.segments[j];
+      const double shortening =
+          std::clamp(x[static_cast<size_t>(3 * j + 2)], 0.0, 0.95 * seg.disc_count * seg.gap_mm);
+      seg.gap_mm -= static_cast<float>(shortening / seg.disc_count);
+    }
+    return true;
+  }
+
+  void reset() { std::fill(tension_.begin(), tension_.end(), 0.0); }
+
+ private:
+  struct Row {
+    int segment = 0, tendon = 0;
+    std::vector<double> a;
+    double compliance = 0, zero_mm = 0, q = 1;
+  };
+  void addColumn(std::vector<double>& x, size_t t, double tension) const {
+    if (tension == 0) return;
+    for (int j = 0; j < dim_; ++j) {
+      x[static_cast<size_t>(j)] +=
+          hinv_[static_cast<size_t>(j)] * rows_[t].a[static_cast<size_t>(j)] * tension;
+    }
+  }
+  const RobotDescription& robot_;
+  int dim_ = 0;
+  std::vector<double> hinv_;
+  std::vector<Row> rows_;
+  std::vector<double> tension_;
+};
+
+}  // namespace
+
+TendonValues commandDisplacements(const RobotDescription& robot, const Dataset& data,
+                                  const Sample& row) {
+  TendonValues out;
+  const RobotConfig& core = robot.core;
+  if (data.kind == CommandKind::kPose) {
+    Pose pose = straightPose();
+    for (int s = 0; s < core.segment_count; ++s) {
+      pose.theta1_rad[s] = static_cast<float>(row.command[static_cast<size_t>(2 * s)] * kDegToRad);
+      pose.theta2_rad[s] =
+          static_cast<float>(row.command[static_cast<size_t>(2 * s + 1)] * kDegToRad);
+    }
+    const Mapping mapping =
+        robot.default_mapping == "cc" ? Mapping::kConstantCurvature : Mapping::kPaper;
+    TendonPulls pulls{};
+    tendonPulls(mapping, core, pose, pulls);
+    ServoTargets targets{};
+    pullsToServoTargets(core, pulls, targets);
+    size_t t = 0;
+    for (int s = 0; s < core.segment_count; ++s) {
+      for (int k = 0; k < core.segments[s].tendon_count; ++k, ++t) {
+        const double angle =
+            data.has_readback ? row.readback_deg[t] : targets.servo[s][k].angle_deg;
+        out(s, k) =
+            servoAngleToPull_mm(core.segments[s].tendons[k].servo, static_cast<float>(angle));
+      }
+    }
+    return out;
+  }
+  size_t t = 0;
+  for (int s = 0; s < core.segment_count; ++s) {
+    for (int k = 0; k < core.segments[s].tendon_count; ++k, ++t) {
+      if (data.kind == CommandKind::kDisplacement) {
+        out(s, k) = row.command[t];
+      } else {
+        const double angle = data.has_readback ? row.readback_deg[t] : row.command[t];
+        out(s, k) =
+            servoAngleToPull_mm(core.segments[s].tendons[k].servo, static_cast<float>(angle));
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<TendonValues> commandDisplacements(const RobotDescription& robot, const Dataset& data) {
+  std::vector<TendonValues> out;
+  out.reserve(data.rows.size());
+  for (const Sample& row : data.rows) out.push_back(commandDisplacements(robot, data, row));
+  return out;
+}
+
+Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg) {
+  const double angle = rotation_deg.norm() * kDegToRad;
+  if (angle < 1e-15) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, rotation_deg.normalized()).toRotationMatrix();
+}
+
+Eigen::Vector3d rotationVector_deg(const Eigen::Matrix3d& rotation) {
+  const Eigen::AngleAxisd aa(rotation);
+  return aa.axis() * aa.angle() / kDegToRad;
+}
+
+Eigen::Vector3d trackerPoint(const RobotDescription& robot, const Frame& tip) {
+  const TrackerPlacement& t = robot.tracker;
+  const Eigen::Matrix3d r = rotationFromVector_deg(Eigen::Vector3d(t.base_rotation_deg));
+  const Eigen::Vector3d marker(t.marker_offset_mm);
+  return Eigen::Vector3d(t.base_position_mm) + r * (tip.translation() + tip.linear() * marker);
+}
+
+std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel model,
+                                       const std::vector<TendonValues>& displacements,
+                                       const PredictOptions& options, const RowProgress& progress) {
+  const RobotDescription corrected = correctedDescription(robot);
+  const Eigen::Matrix3d base_r =
+      rotationFromVector_deg(Eigen::Vector3d(robot.tracker.base_rotation_deg));
+  std::vector<TipPrediction> out(displacements.size());
+  DisplacementCc cc(corrected, robot);
+  mechanics::CosseratOptions cosserat = options.cosserat;
+  const Eigen::Vector3d g(robot.gravity_direction);
+  cosserat.gravity_mps2 = options.gravity && g.norm() > 0 ? Eigen::Vector3d(9.81 * g.normalized())
+                                                          : Eigen::Vector3d::Zero();
+  mechanics::CosseratWarmStart warm;
+  for (size_t r = 0; r < displacements.size(); ++r) {
+    TipPrediction& p = out[r];
+    Frame tip = Frame::Identity();
+    if (model == ShapeModel::kCosserat) {
+      TendonValues d = displacements[r];
+      for (int s = 0; s < robot.segmentCount(); ++s)
+        for (int k = 0; k < robot.core.segments[s].tendon_count; ++k)
+          d(s, k) += tendonCorrection(robot, s, k).zero_offset_mm;
+      const mechanics::CosseratResult result =
+          mechanics::solveDisplacements(corrected, d, cosserat, &warm);
+      p.ok = result.ok();
+      if (!p.ok) {
+        p.message = std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
+        warm.valid = false;
+      }
+      tip = result.frames.tip;
+    } else {
+      Pose pose{};
+      RobotConfig shape{};
+      p.ok = cc.solve(displacements[r], pose, shape, p.message);
+      if (p.ok) {
+        tip = model == ShapeModel::kConstantCurvature ? tipFrame(shape, pose)
+                                                      : mechanics::pccTipFrame(shape, pose);
+      }
+    }
+    if (p.ok) {
+      p.point_mm = trackerPoint(robot, tip);
+      p.axis = base_r * tip.linear().col(2);
+    }
+    if (progress) progress(r + 1, displacements.size());
+  }
+  return out;
+}
+
+}  // namespace endo::host::calibration
