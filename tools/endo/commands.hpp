@@ -15,5 +15,7 @@ void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
+void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
+void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 
 }  // namespace endo::tool
