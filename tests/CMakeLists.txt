@@ -19,6 +19,7 @@ endo_test_folder(core endo_core)
 endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
 endo_test_folder(tools endo_host)
+endo_test_folder(ik endo_host)
 endo_test_folder(twin twin_core)
 # Firmware sources on the host with fake Arduino headers (target defined in firmware/).
 if(TARGET endo_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstddef>
 #include <vector>
 
 #include "endo/core/robot_config.h"
@@ -49,6 +50,31 @@ SpineFrames forwardKinematics(const RobotConfig& robot, const Pose& pose);
 
 /// Only the tip frame (no per-disc output): the fast path for workspace sampling.
 Frame tipFrame(const RobotConfig& robot, const Pose& pose);
+
+/**
+ * Tip positions of many configurations at once, the batch fast path (workspace sampling, IK
+ * multi-start, calibration sweeps): no allocation, no frames, closed form. Each segment is
+ * written in its bending vector b = theta2 (cos theta1, sin theta1): the arc's end is
+ * L (bx f, by f, g) and its rotation I + g W + f W^2 (Rodrigues, W = [(-by, bx, 0)]x) with
+ * g = sin(theta2)/theta2 and f = (1 - cos theta2)/theta2^2, evaluated by polynomials from the
+ * half angle (no division, no branch at theta2 = 0). Agrees with tipFrame() to 1e-12 mm
+ * relative for |theta2| <= pi; larger bends take tipFrame()'s path.
+ * @param robot    segments (lengths)
+ * @param poses    `count` configurations
+ * @param count    number of configurations
+ * @param xyz_mm   output, 3 * count values: x, y, z of each tip in the base frame
+ */
+void tipPositions(const RobotConfig& robot, const Pose* poses, std::size_t count, double* xyz_mm);
+
+/**
+ * Lowest point of the commanded (constant-curvature) backbone: the base-plane rule of the
+ * paper's exploration (a motion with a point below z = 0 is never commanded) checked at
+ * `samples_per_segment` points per segment, as the workspace does.
+ */
+double lowestBackboneZ_mm(const RobotConfig& robot, const Pose& pose, int samples_per_segment);
+
+/// Margin below z = 0 that still counts as on the base plane (rounding), mm.
+constexpr double kBasePlaneTolerance_mm = 1e-9;
 
 /// Points along the backbone, `samples_per_segment` per segment plus the base, for drawing.
 std::vector<Eigen::Vector3d> backbonePolyline(const RobotConfig& robot, const Pose& pose,
