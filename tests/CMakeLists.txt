@@ -94,7 +94,7 @@ endo_cli_test(parse_error_prefixed FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 
   MATCH "^endo: fk: --mapping: wrong not in")
 endo_cli_test(unknown_option FAIL EXIT 64 ARGS design --colour MATCH "^endo: design: .*--colour")
 endo_cli_test(unknown_command_code FAIL EXIT 64 ARGS fly MATCH "unknown command 'fly'")
-endo_cli_test(wrong_count_code FAIL EXIT 64 ARGS fk --theta1 0 --theta2 30 MATCH "^endo: the robot has 3")
+endo_cli_test(wrong_count_code FAIL EXIT 64 ARGS fk --theta1 0 --theta2 30 MATCH "^endo: fk: the robot has 3")
 endo_cli_test(bad_robot_file_code FAIL EXIT 2 ARGS fk --robot ${bad_robot} --theta1 0 --theta2 0
   MATCH "bad_robot.toml.*colour.*unknown field")
 endo_cli_test(design_robot_flag ARGS design --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
@@ -103,3 +103,43 @@ endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot}
 endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
   MATCH "kEndoRobot")
 endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")
+
+# Robot files that fail loudly: every command refuses them with FILE:LINE:COL (exit 2).
+file(READ ${PROJECT_SOURCE_DIR}/robots/endo.toml endo_toml)
+function(endo_variant_robot name from to)
+  string(REPLACE "${from}" "${to}" text "${endo_toml}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}.toml "${text}")
+endfunction()
+endo_variant_robot(bend270 "max_bend_deg = 90 " "max_bend_deg = 270 ")
+endo_variant_robot(misspelt "max_bend_deg = 90 " "max_bend = 90 ")
+endo_variant_robot(direction0 "direction = 1 " "direction = 0 ")
+endo_variant_robot(one_disc "count = 5 " "count = 1 ")
+set(variants ${CMAKE_CURRENT_BINARY_DIR})
+foreach(cmd design fk workspace firmware-config)
+  set(extra)
+  if(cmd STREQUAL "fk")
+    set(extra --theta1 0 0 0 --theta2 0 0 0)
+  elseif(cmd STREQUAL "workspace")
+    set(extra --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bend270 --no-figure)
+  endif()
+  endo_cli_test(${cmd}_bend270 FAIL EXIT 2 ARGS ${cmd} --robot ${variants}/bend270.toml ${extra}
+    MATCH "bend270.toml:[0-9]+:[0-9]+: segment.0..max_bend_deg: must be at most 180 deg")
+endforeach()
+endo_cli_test(robot_directory FAIL EXIT 2 ARGS design --robot ${PROJECT_SOURCE_DIR}/robots MATCH "robots: is a directory")
+endo_cli_test(robot_misspelt FAIL EXIT 2 ARGS design --robot ${variants}/misspelt.toml
+  MATCH "misspelt.toml:[0-9]+:[0-9]+: segment.0..max_bend: unknown field")
+endo_cli_test(robot_direction0 FAIL EXIT 2 ARGS fk --robot ${variants}/direction0.toml --theta1 0 0 0 --theta2 0 0 0
+  MATCH "direction0.toml:[0-9]+:[0-9]+: servo.direction: must be 1 or -1")
+
+# fk: a bend the firmware refuses is refused (or clamped on request); JSON in degrees; no NaN.
+endo_cli_test(fk_bend_out_of_range FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 0 0 200
+  MATCH "^endo: fk: --theta2: segment 2: 200.00 deg is outside 0..90.00 deg")
+endo_cli_test(fk_bend_negative FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 -1 0 0 MATCH "--theta2: segment 0")
+endo_cli_test(fk_bend_clamped ARGS fk --theta1 0 0 0 --theta2 0 0 200 --clamp
+  MATCH "clamped to 90.00 deg.*segment 2: theta1 +0.00 deg +theta2 +90.00 deg")
+endo_cli_test(fk_json_degrees ARGS fk --theta1 0 90 180 --theta2 30 30 30 --json
+  MATCH "\"segment\": 0,.*\"theta1_deg\": 0.0,.*\"theta2_deg\": 30.0")
+set_tests_properties(cli_fk_json_degrees PROPERTIES FAIL_REGULAR_EXPRESSION "_rad\"")
+endo_cli_test(fk_one_disc_finite ARGS fk --robot ${variants}/one_disc.toml --theta1 45 90 270 --theta2 90 90 90 --json
+  MATCH "\"tip\"")
+set_tests_properties(cli_fk_one_disc_finite PROPERTIES FAIL_REGULAR_EXPRESSION "nan|inf|NaN")

@@ -325,7 +325,7 @@ void writeDeviceLogCsv(const RobotConfig& robot, const std::vector<DeviceMotion>
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "index";
   for (int i = 0; i < robot.segment_count; ++i)
-    out << ",theta1_" << i + 1 << "_deg,theta2_" << i + 1 << "_deg";
+    out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
   out << ",move_ms,clamped_reported,status_polls,tip_x_mm,tip_y_mm,tip_z_mm";
   for (int i = 0; i < robot.segment_count; ++i) {
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {

@@ -8,12 +8,15 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 
+#include "endo/core/mapping.h"
 #include "endo/core/pulley.h"
 
 namespace endo::host {
@@ -22,6 +25,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
+// A tendon's radial offset: above zero, and at most what the core's integer mappings hold.
+constexpr double kMinOffset_mm = 0.01;
+const double kMaxOffset_mm = static_cast<double>(kMaxTendonOffset_mm);
 
 // Reads one TOML table, remembering which keys were used so that unknown ones are reported.
 class TableReader {
@@ -143,6 +149,24 @@ class TableReader {
     return a;
   }
 
+  /**
+   * Rejects, before any value is read, a key that is not in `known`: a misspelt field is
+   * reported as unknown rather than as the required field it was meant to be being missing.
+   */
+  void expectOnly(std::initializer_list<const char*> known) const {
+    if (!table_) return;
+    for (auto&& [key, value] : *table_) {
+      const std::string k(key.str());
+      bool found = false;
+      std::string list;
+      for (const char* name : known) {
+        found |= k == name;
+        list += (list.empty() ? "" : ", ") + std::string(name);
+      }
+      if (!found) fail(k, "unknown field (known here: " + list + ")", &value);
+    }
+  }
+
   /// Rejects every key not read: unknown fields are an error, not ignored.
   void finish() const {
     if (!table_) return;
@@ -205,7 +229,31 @@ struct ServoDefaults {
       speed_deg_per_s;
 };
 
+// The checks that relate a servo's fields, on whichever table wrote them (`written` says which
+// keys a table holds, so the message points at the line of the value that breaks the rule).
+void checkServoFields(const TableReader& table, double min_pulse_us, double max_pulse_us,
+                      double range_deg, double min_angle_deg, double max_angle_deg, double zero_deg,
+                      const std::string& tendon) {
+  const auto written = [&table](const char* a, const char* b) { return table.has(a) ? a : b; };
+  if (min_pulse_us >= max_pulse_us) {
+    table.fail(written("min_pulse_us", "max_pulse_us"),
+               "min_pulse_us must be below max_pulse_us" + tendon);
+  }
+  if (min_angle_deg >= max_angle_deg || max_angle_deg > range_deg) {
+    table.fail(written("max_angle_deg", written("min_angle_deg", "range_deg")),
+               "need 0 <= min_angle_deg < max_angle_deg <= range_deg" + tendon);
+  }
+  if (zero_deg < min_angle_deg || zero_deg > max_angle_deg) {
+    table.fail(written("zero_deg", written("min_angle_deg", "max_angle_deg")),
+               "zero_deg must lie within [min_angle_deg, max_angle_deg]" + tendon);
+  }
+}
+
+// [servo]: the defaults every tendon's servo inherits, checked here so that a bad default is
+// reported at its own line rather than at the first segment that inherits it.
 ServoDefaults readServoDefaults(TableReader& servo, double& pull_range_deg) {
+  servo.expectOnly({"model", "min_pulse_us", "max_pulse_us", "range_deg", "min_angle_deg",
+                    "max_angle_deg", "zero_deg", "direction", "speed_deg_per_s", "pull_range_deg"});
   ServoDefaults d{};
   servo.string("model", std::string("generic"));
   d.min_pulse_us = servo.number("min_pulse_us", 100, 3000, 586);
@@ -215,8 +263,11 @@ ServoDefaults readServoDefaults(TableReader& servo, double& pull_range_deg) {
   d.max_angle_deg = servo.number("max_angle_deg", 0, 360, d.range_deg);
   d.zero_deg = servo.number("zero_deg", 0, 360, 0);
   d.direction = static_cast<double>(servo.integer("direction", -1, 1, 1));
+  if (d.direction == 0) servo.fail("direction", "must be 1 or -1, got 0");
   d.speed_deg_per_s = servo.number("speed_deg_per_s", 1, 10000, 352.9);
   pull_range_deg = servo.number("pull_range_deg", 1, 360, 180);
+  checkServoFields(servo, d.min_pulse_us, d.max_pulse_us, d.range_deg, d.min_angle_deg,
+                   d.max_angle_deg, d.zero_deg, "");
   servo.finish();
   return d;
 }
@@ -226,6 +277,7 @@ struct DiscDefaults {
 };
 
 DiscDefaults readDisc(TableReader& disc, const DiscDefaults* base) {
+  disc.expectOnly({"count", "diameter_mm", "height_mm", "gap_mm", "mass_g"});
   DiscDefaults d{};
   d.count = static_cast<double>(disc.integer(
       "count", 1, 50, base ? std::optional<long>(static_cast<long>(base->count)) : std::nullopt));
@@ -244,6 +296,9 @@ DiscDefaults readDisc(TableReader& disc, const DiscDefaults* base) {
 // Backbone stiffness from the file: ligaments, a central rod, or the constants directly.
 BackboneStiffness readBackbone(TableReader& t, const BackboneStiffness* base,
                                const std::string* base_source, std::string& source) {
+  t.expectOnly({"model", "youngs_modulus_mpa", "shear_modulus_mpa", "area_mm2",
+                "bending_inertia_mm4", "polar_inertia_mm4", "rod_diameter_mm", "poisson_ratio",
+                "count", "width_mm", "thickness_mm", "ligament_angle_deg", "radius_mm"});
   const bool any = t.has("model");
   if (!any && base) {
     t.finish();  // a segment table without a model must be empty: nothing to override
@@ -317,6 +372,7 @@ struct Inherited {
   std::string backbone_source;
   std::vector<double> tendon_angles_deg;
   double tendon_offset_mm = 0;
+  TableReader tendons{"", nullptr, "tendons"};  ///< where offset_mm is written, for messages
 };
 
 // name, mapping, and no top-level key this format does not know.
@@ -339,6 +395,7 @@ void readTopLevel(TableReader& top, const toml::table& root, RobotDescription& d
 }
 
 void readPca9685(TableReader pca, Pca9685Config& out) {
+  pca.expectOnly({"i2c_address", "oscillator_hz", "frame_hz"});
   out.i2c_address = static_cast<uint8_t>(pca.integer("i2c_address", 0x08, 0x77, 0x40));
   out.oscillator_hz = static_cast<uint32_t>(pca.number("oscillator_hz", 20e6, 30e6, 25e6));
   out.frame_hz = static_cast<float>(pca.number("frame_hz", 24, 1526, 50));
@@ -347,11 +404,14 @@ void readPca9685(TableReader pca, Pca9685Config& out) {
 
 // [tendons]: the angles and radial offset every segment inherits.
 void readTendonDefaults(TableReader tendons, Inherited& inherited) {
+  tendons.expectOnly({"angles_deg", "offset_mm"});
   const toml::array* angles = tendons.array("angles_deg");
   if (!angles) tendons.fail("angles_deg", "missing (required)");
   inherited.tendon_angles_deg = readAngles(tendons, "angles_deg", *angles);
-  inherited.tendon_offset_mm = tendons.number("offset_mm", 0.01, 200, std::nullopt);
+  inherited.tendon_offset_mm =
+      tendons.number("offset_mm", kMinOffset_mm, kMaxOffset_mm, std::nullopt);
   tendons.finish();
+  inherited.tendons = tendons;
 }
 
 // The top-level defaults: [servo], [disc], [backbone], [tendons].
@@ -372,33 +432,38 @@ void readSegmentTendons(TableReader& seg, const Inherited& inherited, double dis
                         std::vector<double>& angles_deg, std::vector<double>& offsets_mm) {
   angles_deg = inherited.tendon_angles_deg;
   TableReader t = seg.table("tendons");
+  t.expectOnly({"angles_deg", "offset_mm"});
   if (const toml::array* a = t.array("angles_deg")) angles_deg = readAngles(t, "angles_deg", *a);
   offsets_mm.assign(angles_deg.size(), inherited.tendon_offset_mm);
   if (const toml::node* o = t.node("offset_mm")) {
     if (auto a = o->as_array()) {
       if (a->size() != angles_deg.size()) t.fail("offset_mm", "needs one value per tendon", o);
       for (size_t k = 0; k < a->size(); ++k) {
-        offsets_mm[k] =
-            t.checkNumber("offset_mm[" + std::to_string(k) + "]", *a->get(k), 0.01, 200);
+        offsets_mm[k] = t.checkNumber("offset_mm[" + std::to_string(k) + "]", *a->get(k),
+                                      kMinOffset_mm, kMaxOffset_mm);
       }
     } else {
-      offsets_mm.assign(angles_deg.size(), t.checkNumber("offset_mm", *o, 0.01, 200));
+      offsets_mm.assign(angles_deg.size(),
+                        t.checkNumber("offset_mm", *o, kMinOffset_mm, kMaxOffset_mm));
     }
   }
   t.finish();
   for (size_t k = 0; k < offsets_mm.size(); ++k) {
     if (offsets_mm[k] >= 0.5 * disc_diameter_mm) {
-      seg.fail("tendons", "tendon " + std::to_string(k) + " offset " +
-                              std::to_string(offsets_mm[k]) + " mm lies outside the disc (radius " +
-                              std::to_string(0.5 * disc_diameter_mm) + " mm)");
+      // Named where the offset is written: this segment's table or the inherited [tendons].
+      const TableReader& written = t.has("offset_mm") ? t : inherited.tendons;
+      std::ostringstream what;
+      what << "tendon " << k << " of " << seg.path() << " at " << offsets_mm[k]
+           << " mm lies outside its disc (radius " << 0.5 * disc_diameter_mm << " mm)";
+      written.fail("offset_mm", what.str());
     }
   }
 }
 
 // One tendon's servo: the segment's [segment.servo] values (one or one per tendon) over the
 // top-level [servo] defaults, then the checks that relate the fields.
-void readTendonServo(TableReader& seg, TableReader& seg_servo, const ServoDefaults& servo, int k,
-                     int n, ServoConfig& s) {
+void readTendonServo(TableReader& seg_servo, const ServoDefaults& servo, int k, int n,
+                     ServoConfig& s) {
   s.min_pulse_us = static_cast<uint16_t>(
       servoValue(seg_servo, "min_pulse_us", k, n, 100, 3000, servo.min_pulse_us));
   s.max_pulse_us = static_cast<uint16_t>(
@@ -415,16 +480,9 @@ void readTendonServo(TableReader& seg, TableReader& seg_servo, const ServoDefaul
   s.direction = static_cast<int8_t>(dir);
   s.speed_deg_per_s = static_cast<float>(
       servoValue(seg_servo, "speed_deg_per_s", k, n, 1, 10000, servo.speed_deg_per_s));
-  const std::string tendon = " (tendon " + std::to_string(k) + ")";
-  if (s.min_pulse_us >= s.max_pulse_us) {
-    seg.fail("servo", "min_pulse_us must be below max_pulse_us" + tendon);
-  }
-  if (s.min_angle_deg >= s.max_angle_deg || s.max_angle_deg > s.range_deg) {
-    seg.fail("servo", "need 0 <= min_angle_deg < max_angle_deg <= range_deg" + tendon);
-  }
-  if (s.zero_deg < s.min_angle_deg || s.zero_deg > s.max_angle_deg) {
-    seg.fail("servo", "zero_deg must lie within [min_angle_deg, max_angle_deg]" + tendon);
-  }
+  // [servo] passed these checks, so a failure here comes from a value this segment writes.
+  checkServoFields(seg_servo, s.min_pulse_us, s.max_pulse_us, s.range_deg, s.min_angle_deg,
+                   s.max_angle_deg, s.zero_deg, " (tendon " + std::to_string(k) + ")");
 }
 
 // channels = [...] and [segment.servo]: one PCA9685 channel and one servo per tendon.
@@ -440,6 +498,8 @@ void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
                              std::to_string(channels->size()));
   }
   TableReader seg_servo = seg.table("servo");
+  seg_servo.expectOnly({"min_pulse_us", "max_pulse_us", "range_deg", "min_angle_deg",
+                        "max_angle_deg", "zero_deg", "direction", "speed_deg_per_s"});
   for (int k = 0; k < n; ++k) {
     TendonConfig& tendon = core.tendons[k];
     tendon.angle_rad = static_cast<float>(angles_deg[k] * kDegToRad);
@@ -450,7 +510,7 @@ void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
       seg.fail("channels", "channel " + std::to_string(ch) + " is used twice");
     }
     tendon.servo.channel = static_cast<uint8_t>(ch);
-    readTendonServo(seg, seg_servo, servo, k, n, tendon.servo);
+    readTendonServo(seg_servo, servo, k, n, tendon.servo);
   }
   seg_servo.finish();
 }
@@ -460,6 +520,8 @@ void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
 std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
                                   std::set<long>& channels_used, SegmentConfig& core,
                                   SegmentPhysics& physics) {
+  seg.expectOnly(
+      {"disc", "backbone", "tendons", "max_bend_deg", "pulley_radius_mm", "channels", "servo"});
   TableReader seg_disc = seg.table("disc");
   const DiscDefaults disc = readDisc(seg_disc, &inherited.disc);
   core.disc_count = static_cast<uint8_t>(disc.count);
@@ -475,8 +537,16 @@ std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
   std::vector<double> angles_deg, offsets_mm;
   readSegmentTendons(seg, inherited, physics.disc_diameter_mm, angles_deg, offsets_mm);
 
-  core.max_bend_rad =
-      static_cast<float>(seg.number("max_bend_deg", 1, 360, std::nullopt) * kDegToRad);
+  const double max_bend_deg = seg.number("max_bend_deg", 1, 360, std::nullopt);
+  core.max_bend_rad = static_cast<float>(max_bend_deg * kDegToRad);
+  if (core.max_bend_rad > kMaxBend_rad) {
+    // The core's mappings (and so the board) take a bend up to a half turn; past it the
+    // paper's boundary pull is undefined and eq. (1) would give a zero pulley radius.
+    std::ostringstream what;
+    what << "must be at most 180 deg (the mappings take bends up to a half turn), got "
+         << max_bend_deg;
+    seg.fail("max_bend_deg", what.str());
+  }
   std::optional<double> pulley_radius_mm;
   if (seg.has("pulley_radius_mm")) {
     pulley_radius_mm = seg.number("pulley_radius_mm", 0.5, 200, std::nullopt);
@@ -525,6 +595,8 @@ void readSegments(TableReader& top, const Inherited& inherited, RobotDescription
 // [gripper]: an optional 13th servo on a channel no tendon uses.
 void readGripper(TableReader gripper, const ServoDefaults& servo,
                  const std::set<long>& channels_used, GripperConfig& g) {
+  gripper.expectOnly(
+      {"channel", "min_pulse_us", "max_pulse_us", "range_deg", "open_deg", "closed_deg"});
   if (gripper.has("channel")) {
     const long ch = gripper.integer("channel", 0, 15, std::nullopt);
     if (channels_used.count(ch)) {
@@ -542,19 +614,23 @@ void readGripper(TableReader gripper, const ServoDefaults& servo,
   g.open_deg = static_cast<float>(gripper.number("open_deg", 0, g.range_deg, 0.0));
   g.closed_deg = static_cast<float>(gripper.number("closed_deg", 0, g.range_deg, g.range_deg / 2));
   if (g.min_pulse_us >= g.max_pulse_us) {
-    gripper.fail("min_pulse_us", "must be below max_pulse_us");
+    // [servo] passed this check: the gripper's own table wrote one of the two.
+    gripper.fail(gripper.has("min_pulse_us") ? "min_pulse_us" : "max_pulse_us",
+                 "min_pulse_us must be below max_pulse_us");
   }
   gripper.finish();
 }
 
 // [bom]: the currency and one {part, quantity, cost} table per item.
 void readBom(TableReader bom, RobotDescription& d) {
+  bom.expectOnly({"currency", "items"});
   d.currency = bom.string("currency", std::string("GBP"));
   if (const toml::array* items = bom.array("items")) {
     for (size_t k = 0; k < items->size(); ++k) {
       auto item = items->get(k)->as_table();
       if (!item) bom.fail("items", "entry " + std::to_string(k) + " must be a table");
       TableReader it(bom.file(), item, bom.field("items[" + std::to_string(k) + "]"));
+      it.expectOnly({"part", "quantity", "cost"});
       BomItem b;
       b.part = it.string("part", std::nullopt);
       b.quantity = it.string("quantity", std::string("1"));
@@ -564,6 +640,29 @@ void readBom(TableReader bom, RobotDescription& d) {
     }
   }
   bom.finish();
+}
+
+// The robot the file describes must be one the core's mappings can drive: the paper mapping
+// needs the same tendon layout in every segment; the integer geometry must hold it (the
+// per-field ranges above already ensure that, so this is the last line of defence).
+void checkMappingsServe(TableReader& top, const RobotDescription& d) {
+  if (d.default_mapping == "paper") {
+    for (int i = 1; i < d.core.segment_count; ++i) {
+      if (d.core.segments[i].tendon_count != d.core.segments[0].tendon_count) {
+        top.fail("mapping",
+                 "the paper mapping needs the same tendons in every segment (segment[0] has " +
+                     std::to_string(d.core.segments[0].tendon_count) + ", segment[" +
+                     std::to_string(i) + "] " + std::to_string(d.core.segments[i].tendon_count) +
+                     "): use mapping = \"cc\"");
+      }
+    }
+  }
+  RobotGeometry geometry;
+  if (robotGeometry(d.core, geometry) != MappingStatus::kOk) {
+    top.fail("",
+             "the core's mappings cannot hold this robot (bends up to 180 deg, tendon "
+             "offsets up to 65.535 mm)");
+  }
 }
 
 toml::table parseToml(const std::string& text, const std::string& path) {
@@ -595,6 +694,7 @@ RobotDescription parseRobotDescription(const std::string& text, const std::strin
   const Inherited inherited = readInherited(top, d);
   std::set<long> channels_used;
   readSegments(top, inherited, d, channels_used);
+  checkMappingsServe(top, d);
   readGripper(top.table("gripper"), inherited.servo, channels_used, d.core.gripper);
   readBom(top.table("bom"), d);
   top.finish();
@@ -602,10 +702,15 @@ RobotDescription parseRobotDescription(const std::string& text, const std::strin
 }
 
 RobotDescription loadRobotDescription(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw DescriptionError(path + ": is a directory, not a robot description file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DescriptionError(path + ": cannot open robot description file");
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw DescriptionError(path + ": cannot read robot description file");
   return parseRobotDescription(text.str(), path);
 }
 

@@ -126,7 +126,7 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "index";
-  for (int i = 0; i < robot.segment_count; ++i) out << ",theta1_" << i + 1 << "_deg,theta2_" << i + 1 << "_deg";
+  for (int i = 0; i < robot.segment_count; ++i) out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
   out << ",tip_x_mm,tip_y_mm,tip_z_mm,axis_x,axis_y,axis_z,min_z_mm,clamped_servos";
   for (int i = 0; i < robot.segment_count; ++i) {
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {

@@ -2,6 +2,7 @@
 // rejected with the file, the field and what is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <regex>
@@ -38,6 +39,25 @@ void expectRejected(const std::string& text, const std::string& field, const std
     EXPECT_EQ(message.rfind("variant.toml:", 0), 0u) << message;
     EXPECT_NE(message.find(field), std::string::npos) << "field '" << field << "' not named in: " << message;
     EXPECT_TRUE(std::regex_search(message, std::regex(what))) << "'" << what << "' not in: " << message;
+  }
+}
+
+// 1-based line of the first occurrence of `needle` in `text` (where a value is written).
+int lineOf(const std::string& text, const std::string& needle) {
+  const size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << "test bug: '" << needle << "' not in the text";
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+// As expectRejected, and the message points at the line holding `written`.
+void expectRejectedAt(const std::string& text, const std::string& written, const std::string& field,
+                      const std::string& what) {
+  expectRejected(text, field, what);
+  try {
+    parseRobotDescription(text, "variant.toml");
+  } catch (const DescriptionError& e) {
+    const std::string prefix = "variant.toml:" + std::to_string(lineOf(text, written)) + ":";
+    EXPECT_EQ(std::string(e.what()).rfind(prefix, 0), 0u) << "not at '" << written << "': " << e.what();
   }
 }
 
@@ -173,14 +193,72 @@ TEST(Description, ChannelErrors) {
   expectRejected(edited("channel = 12", "channel = 11"), "gripper.channel", "already a tendon");
 }
 TEST(Description, GeometryErrors) {
-  expectRejected(edited("offset_mm = 5.5", "offset_mm = 8"), "segment[0].tendons", "outside the disc");
+  // The offset is inherited from [tendons]: reported there, naming the segment.
+  expectRejectedAt(edited("offset_mm = 5.5", "offset_mm = 8"), "offset_mm = 8", "tendons.offset_mm",
+                   "tendon 0 of segment\\[0\\] at 8 mm lies outside its disc");
+  expectRejectedAt(edited("channels = [8, 9, 10, 11]", "channels = [8, 9, 10, 11]\n[segment.disc]\ndiameter_mm = 10"),
+                   "offset_mm = 5.5", "tendons.offset_mm", "segment\\[2\\] .*radius 5 mm");
+  // Past what the core's integer geometry holds (uint16 micrometres).
+  expectRejected(edited("offset_mm = 5.5", "offset_mm = 70"), "tendons.offset_mm", "must be in \\[0.01, 65.535\\]");
   expectRejected(edited("gap_mm = 6.0", "gap_mm = 0"), "disc.gap_mm", "must be in");
 }
 TEST(Description, ServoConsistency) {
-  expectRejected(edited("min_pulse_us = 586", "min_pulse_us = 2500"), "segment[0].servo", "min_pulse_us must be below");
-  expectRejected(edited("zero_deg = 0 ", "zero_deg = 200 "), "segment[0].servo", "zero_deg must lie");
+  // Bad [servo] defaults are reported where they are written, not at a segment inheriting them.
+  expectRejectedAt(edited("min_pulse_us = 586", "min_pulse_us = 2500"), "min_pulse_us = 2500",
+                   "servo.min_pulse_us", "min_pulse_us must be below");
+  expectRejectedAt(edited("zero_deg = 0 ", "zero_deg = 200 "), "zero_deg = 200", "servo.zero_deg",
+                   "zero_deg must lie");
+  expectRejectedAt(edited("direction = 1", "direction = 0"), "direction = 0", "servo.direction",
+                   "must be 1 or -1");
+  // A segment's own value that breaks a rule with an inherited one: at the segment's line.
+  const std::string own = edited("channels = [4, 5, 6, 7]",
+                                 "channels = [4, 5, 6, 7]\n[segment.servo]\nmin_pulse_us = 2500");
+  expectRejectedAt(own, "min_pulse_us = 2500", "segment[1].servo.min_pulse_us", "min_pulse_us must be below");
+  expectRejectedAt(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 7]\n[segment.servo]\ndirection = [1, 1, 0, 1]"),
+                   "direction = [1, 1, 0, 1]", "segment[1].servo.direction", "must be 1 or -1");
+  expectRejectedAt(edited("gripper\nmin_pulse_us = 586", "gripper\nmin_pulse_us = 2500"), "min_pulse_us = 2500",
+                   "gripper.min_pulse_us", "min_pulse_us must be below");
   expectRejected(edited("channels = [0, 1, 2, 3]", "channels = [0, 1, 2, 3]\n[segment.servo]\nzero_deg = [1, 2]"),
                  "segment[0].servo.zero_deg", "one value per tendon");
+}
+TEST(Description, BendBeyondAHalfTurnIsRefused) {
+  // Past 180 deg the mappings have no answer and eq. (1) would give a zero pulley radius.
+  for (const char* bend : {"181", "270", "360"}) {
+    const std::string text = edited("max_bend_deg = 90\nchannels = [4", std::string("max_bend_deg = ") + bend +
+                                                                          "\nchannels = [4");
+    expectRejectedAt(text, std::string("max_bend_deg = ") + bend, "segment[1].max_bend_deg", "at most 180 deg");
+  }
+  const RobotDescription half_turn =
+      parseRobotDescription(edited("max_bend_deg = 90", "max_bend_deg = 180"), "variant.toml");
+  EXPECT_GT(half_turn.core.segments[0].tendons[0].servo.pulley_radius_mm, 0.5f);
+}
+TEST(Description, UnknownFieldComesBeforeMissing) {
+  // A misspelt required field is reported as unknown, not as the required one missing.
+  const std::string text = edited("max_bend_deg = 90\nchannels = [4", "max_bend = 90\nchannels = [4");
+  expectRejectedAt(text, "max_bend = 90", "segment[1].max_bend", "unknown field");
+  expectRejectedAt(edited("offset_mm = 5.5", "offset = 5.5"), "offset = 5.5", "tendons.offset", "unknown field");
+  expectRejectedAt(edited("youngs_modulus_mpa = 26.0", "youngs_modulus = 26.0"), "youngs_modulus = 26.0",
+                   "backbone.youngs_modulus", "unknown field");
+  expectRejectedAt(edited("cost = 19.80", "price = 19.80"), "price = 19.80", "bom.items[0].price", "unknown field");
+  expectRejectedAt(edited("name = \"ENDO", "nme = \"ENDO"), "nme = ", "nme", "unknown field");
+}
+TEST(Description, PaperMappingNeedsOneTendonLayout) {
+  const std::string six = "channels = [8, 9, 10, 11, 13, 14]\n[segment.tendons]\nangles_deg = [0, 60, 120, 180, 240, 300]";
+  expectRejectedAt(edited("channels = [8, 9, 10, 11]", six), "mapping = \"paper\"", "mapping",
+                   "same tendons in every segment .*segment\\[2\\] 6");
+  // The constant-curvature mapping serves any layout.
+  std::string text = edited("channels = [8, 9, 10, 11]", six);
+  text.replace(text.find("mapping = \"paper\""), 17, "mapping = \"cc\"   ");
+  text.replace(text.find("channel = 12"), 12, "channel = 15");
+  EXPECT_EQ(parseRobotDescription(text, "variant.toml").core.segments[2].tendon_count, 6);
+}
+TEST(Description, DirectoryIsNamedAsSuch) {
+  try {
+    loadRobotDescription(ENDO_SOURCE_DIR "/robots");
+    FAIL() << "a directory loaded";
+  } catch (const DescriptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("/robots: is a directory"), std::string::npos) << e.what();
+  }
 }
 TEST(Description, MissingFile) {
   EXPECT_THROW(loadRobotDescription("/nonexistent/robot.toml"), DescriptionError);

@@ -109,7 +109,7 @@ TEST(Workspace, CsvHasOneRowPerSampleAndTheHeader) {
   std::ifstream in(path);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("index,theta1_1_deg,theta2_1_deg", 0), 0u);
+  EXPECT_EQ(header.rfind("index,theta1_0_deg,theta2_0_deg", 0), 0u);
   EXPECT_NE(header.find("tip_x_mm,tip_y_mm,tip_z_mm"), std::string::npos);
   EXPECT_NE(header.find("servo_ch11_deg"), std::string::npos);
   size_t rows = 0;

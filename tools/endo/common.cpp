@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -21,6 +22,17 @@ CLI::Option* addRobotOption(CLI::App* cmd, std::string& path) {
 
 host::RobotDescription loadRobot(const std::string& path) {
   return host::loadRobotDescription(path.empty() ? host::defaultRobotPath() : path);
+}
+
+void requireFinite(double value, const std::string& what) {
+  if (!std::isfinite(value)) {
+    throw std::runtime_error(what + " is not finite (" + std::to_string(value) +
+                             "): the model has no answer for this robot and configuration");
+  }
+}
+
+void requireFinite(const Eigen::Vector3d& value, const std::string& what) {
+  for (int i = 0; i < 3; ++i) requireFinite(value[i], what + " " + "xyz"[i]);
 }
 
 Mapping parseMapping(const std::string& name) {
@@ -72,7 +84,7 @@ void printDesign(const host::RobotDescription& robot, bool json) {
     j["psi_max_deg"] = robot.servo_psi_max_deg;
     for (size_t i = 0; i < report.segments.size(); ++i) {
       const host::SegmentDesign& s = report.segments[i];
-      j["segments"].push_back({{"index", i + 1},
+      j["segments"].push_back({{"segment", i},
                                {"length_mm", s.length_mm},
                                {"max_bend_deg", s.max_bend_deg},
                                {"max_pull_mm", s.max_pull_mm},
@@ -102,7 +114,7 @@ void printDesign(const host::RobotDescription& robot, bool json) {
   std::printf("  seg  length  max bend  S_max    sum S_max  pulley R      tendon in spine\n");
   for (size_t i = 0; i < report.segments.size(); ++i) {
     const host::SegmentDesign& s = report.segments[i];
-    std::printf("  %3zu  %5.1f mm  %5.1f deg  %5.2f mm  %6.2f mm  %6.2f mm %-6s  %6.1f mm\n", i + 1,
+    std::printf("  %3zu  %5.1f mm  %5.1f deg  %5.2f mm  %6.2f mm  %6.2f mm %-6s  %6.1f mm\n", i,
                 s.length_mm, s.max_bend_deg, s.max_pull_mm, s.cumulative_pull_mm,
                 s.pulley_radius_mm, s.pulley_derived ? "(eq.1)" : "(file)",
                 s.tendon_rest_length_mm);
@@ -114,9 +126,9 @@ void printDesign(const host::RobotDescription& robot, bool json) {
   std::printf("  seg  paper mapping               constant-curvature mapping\n");
   for (size_t i = 0; i < report.segments.size(); ++i) {
     const host::SegmentDesign& s = report.segments[i];
-    std::printf("  %3zu  %6.1f .. %6.1f deg  %4d clamped   %6.1f .. %6.1f deg  %4d clamped\n",
-                i + 1, s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg,
-                s.cc.max_deg, s.cc.clamped_poses);
+    std::printf("  %3zu  %6.1f .. %6.1f deg  %4d clamped   %6.1f .. %6.1f deg  %4d clamped\n", i,
+                s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg, s.cc.max_deg,
+                s.cc.clamped_poses);
   }
   std::printf("\nBill of materials (paper, Table I)\n");
   for (const host::BomItem& item : robot.bom) {

@@ -41,6 +41,14 @@ std::string describeModel(const host::ExplorationOptions& options);
 Pose poseFromAngles(const host::RobotDescription& robot, const std::vector<double>& theta1,
                     const std::vector<double>& theta2, bool radians);
 
+/**
+ * Refuses a non-finite result: a NaN or infinity is never printed as an answer. Throws
+ * std::runtime_error (exit kExitFailed) naming `what` (e.g. "segment 2 servo 1 angle").
+ */
+void requireFinite(double value, const std::string& what);
+/// As above, for each coordinate of a vector.
+void requireFinite(const Eigen::Vector3d& value, const std::string& what);
+
 /// Prints the `endo design` report as text or JSON.
 void printDesign(const host::RobotDescription& robot, bool json);
 

@@ -11,6 +11,15 @@ namespace {
 
 using namespace endo::tool;
 
+// A usage error, named with the command it came from: "endo: fk: --theta2: ...".
+int usageFailure(CLI::App& app, const char* what) {
+  std::string command;
+  for (const CLI::App* sub : app.get_subcommands()) command = " " + sub->get_name();
+  std::fprintf(stderr, "endo:%s%s %s (see endo%s --help)\n", command.c_str(),
+               command.empty() ? "" : ":", what, command.c_str());
+  return kExitUsage;
+}
+
 // CLI11's own parse errors (unknown option, a value not in a set, a missing argument) get the
 // tool's prefix and the usage exit code; --help, --version and a command's own exit code
 // (CLI::RuntimeError) pass through CLI11's handling.
@@ -20,11 +29,7 @@ int parseFailure(CLI::App& app, const CLI::ParseError& e) {
       name == "RuntimeError") {
     return app.exit(e);
   }
-  std::string command;
-  for (const CLI::App* sub : app.get_subcommands()) command = " " + sub->get_name();
-  std::fprintf(stderr, "endo:%s%s %s (see endo%s --help)\n", command.c_str(),
-               command.empty() ? "" : ":", e.what(), command.c_str());
-  return kExitUsage;
+  return usageFailure(app, e.what());
 }
 
 int run(int argc, char** argv) {
@@ -56,6 +61,8 @@ int run(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return parseFailure(app, e);
+  } catch (const UsageError& e) {
+    return usageFailure(app, e.what());
   }
   return kExitOk;
 }

@@ -10,8 +10,6 @@ namespace {
 const float kTwoPi = 6.28318530717959f;
 // pi / 2 * 65536: binary-angle units (65536 per turn) to radians * 2^14, as a Q16 factor.
 const int32_t kRadQ14PerBinaryQ16 = 102944;
-// Largest offset a TendonGeometry holds (uint16 micrometres).
-const float kMaxOffset_mm = 65.535f;
 
 // The tendon after k going counter-clockwise, and the one before (no division: a modulo by a
 // variable costs about 100 cycles on the AVR).
@@ -77,7 +75,7 @@ MappingStatus robotGeometry(const RobotConfig& robot, RobotGeometry& out) {
   for (uint8_t i = 0; i < robot.segment_count; ++i) {
     const SegmentConfig& segment = robot.segments[i];
     SegmentGeometry& g = out.segments[i];
-    if (segment.disc_count < 1 || !(segment.max_bend_rad <= 3.14159265f)) {
+    if (segment.disc_count < 1 || !(segment.max_bend_rad <= kMaxBend_rad)) {
       return MappingStatus::kBadGeometry;
     }
     g.gap_count = gapCount(segment);
@@ -87,7 +85,7 @@ MappingStatus robotGeometry(const RobotConfig& robot, RobotGeometry& out) {
     g.max_bend = static_cast<BinaryAngle>(binaryFromRadians(segment.max_bend_rad));
     for (uint8_t k = 0; k < segment.tendon_count; ++k) {
       const TendonConfig& tendon = segment.tendons[k];
-      if (!(tendon.offset_mm > 0.0f && tendon.offset_mm <= kMaxOffset_mm)) {
+      if (!(tendon.offset_mm > 0.0f && tendon.offset_mm <= kMaxTendonOffset_mm)) {
         return MappingStatus::kBadGeometry;
       }
       g.tendons[k].angle =

@@ -39,6 +39,10 @@ namespace endo {
 const uint8_t kMaxSegments = ENDO_MAX_SEGMENTS;
 const uint8_t kMaxTendons = ENDO_MAX_TENDONS;
 const uint8_t kMinTendons = 3;
+/// Largest tendon radial offset the integer mappings hold (TendonGeometry: uint16 micrometres).
+const float kMaxTendonOffset_mm = 65.535f;
+/// Largest max_bend_rad a segment may have: the mappings take bends up to a half turn.
+const float kMaxBend_rad = 3.14159265f;
 /// Marks an unused channel (e.g. no gripper).
 const uint8_t kNoChannel = 0xFF;
 
