@@ -4,9 +4,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(Qhull REQUIRED)  # reentrant libqhull_r: the workspace's convex hull
 
 file(GLOB_RECURSE ENDO_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(endo_host STATIC ${ENDO_HOST_SOURCES})
 target_include_directories(endo_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(endo_host PUBLIC endo_core Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus)
+target_link_libraries(endo_host PUBLIC endo_core Eigen3::Eigen PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus Qhull::qhull_r)
 target_compile_definitions(endo_host PRIVATE ENDO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

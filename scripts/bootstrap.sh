@@ -8,7 +8,7 @@ packages=(
   # host build
   build-essential cmake pkg-config ninja-build
   libgtest-dev libgmock-dev libbenchmark-dev
-  libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
+  libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libcairo2-dev libqhull-dev
   # firmware: avr-gcc 5.4, avr-libc and Debian's Arduino AVR core (Wire, EEPROM)
   gcc-avr binutils-avr avr-libc arduino-core-avr
   # digital twin

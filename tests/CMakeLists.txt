@@ -18,8 +18,9 @@ endfunction()
 endo_test_folder(core endo_core)
 endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
-endo_test_folder(tools endo_host)
-endo_test_folder(twin twin_core)
+# nlohmann-json is not part of endo_host's interface: the telemetry test parses JSON itself.
+find_package(nlohmann_json 3 REQUIRED)
+endo_test_folder(twin twin_core nlohmann_json::nlohmann_json)
 # Firmware sources on the host with fake Arduino headers (target defined in firmware/).
 if(TARGET endo_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)
   endo_test_folder(firmware endo_firmware_host)
@@ -38,9 +39,7 @@ if(TARGET endo_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)
 endif()
 # The firmware's generated robot header against the robot file (host side: endo_host).
 endo_test_folder(firmware_config endo_host)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
-  add_subdirectory(fuzz)
-endif()
+add_subdirectory(fuzz)
 
 # The `endo` tool as a user runs it: exit codes and messages for good and bad input.
 # FAIL: must exit non-zero; EXIT N: must exit with exactly N (tools/endo/exit_codes.hpp).

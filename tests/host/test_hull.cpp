@@ -282,10 +282,35 @@ TEST(Hull, NastyCloudsStayClosedAndOrderIndependent) {
   EXPECT_EQ(prism.vertices, 72);
   EXPECT_EQ(prism.planar_faces, 38);
   EXPECT_NEAR(prism.volume_mm3, 36 * 0.5 * 400 * std::sin(M_PI / 18) * 30, 1e-8);
-  const HullStats noisy_cube = convexHull(clouds[2]);
-  EXPECT_NEAR(noisy_cube.volume_mm3, 1000.0, 1e-6);
-  EXPECT_EQ(noisy_cube.vertices, 8);
-  EXPECT_EQ(noisy_cube.facets, 12);
+  // The noisy cube's clusters are 2e-9 mm wide, far above Qhull's roundoff (about 1e-14 of
+  // the coordinates): several points of a cluster are true hull corners, all at a cube corner.
+  const HullMesh noisy_cube = convexHullMesh(clouds[2]);
+  EXPECT_NEAR(hullStats(noisy_cube).volume_mm3, 1000.0, 1e-6);
+  EXPECT_GE(noisy_cube.vertices.size(), 8u);
+  for (const Vector3d& v : noisy_cube.vertices) {
+    const Vector3d corner = 10.0 * (v / 10.0).array().round().matrix();
+    EXPECT_LT((v - corner).cwiseAbs().maxCoeff(), 2e-9) << "a vertex away from the corners";
+  }
+}
+
+TEST(Hull, NearlyDegenerateCloudsGiveADefinedAnswer) {
+  // Clouds at the edge of what doubles resolve: never a crash or an exception, a finite
+  // non-negative volume, and degenerate exactly when there is no volume.
+  const Vector3d far(1e6, -2e6, 3e6);
+  std::vector<std::vector<Vector3d>> clouds = {
+      {far, far + Vector3d(1e-9, 0, 0), far + Vector3d(0, 1e-9, 0), far + Vector3d(0, 0, 1e-9)},
+      {far, far, far, far + Vector3d(1, 0, 0)},                          // duplicates on a line
+      {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 1e-300}},                 // flat to 1e-300
+      {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 1e-15}},       // collinear to 1e-15
+  };
+  for (size_t c = 0; c < clouds.size(); ++c) {
+    SCOPED_TRACE("cloud " + std::to_string(c));
+    HullStats s;
+    ASSERT_NO_THROW(s = convexHull(clouds[c]));
+    EXPECT_TRUE(std::isfinite(s.volume_mm3));
+    EXPECT_GE(s.volume_mm3, 0.0);
+    EXPECT_EQ(s.degenerate, s.facets == 0);
+  }
 }
 
 }  // namespace

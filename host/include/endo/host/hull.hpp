@@ -1,18 +1,17 @@
 /**
  * @file hull.hpp
- * @brief 3D convex hull (quickhull) of a point cloud, for workspace volume statistics.
+ * @brief 3D convex hull of a point cloud (Qhull), for workspace volume statistics.
  *
- * The hull is triangulated: `facets` counts triangles, and a face of the hull that is planar
- * (e.g. a cube side) is made of several triangles. `planar_faces` additionally merges adjacent
- * coplanar triangles, so a cube gives facets = 12 and planar_faces = 6.
+ * The hull is Qhull's (reentrant libqhull_r, default options): it merges coplanar and
+ * near-coplanar facets to its own roundoff (about 1e-14 of the coordinates), so duplicates,
+ * points inside a face and points on an edge are never vertices, only the extreme corners are.
+ * The result is triangulated: `facets` counts triangles, and a planar face of the hull (a cube
+ * side) is made of several triangles. `planar_faces` merges adjacent triangles that lie in one
+ * plane to within 1e-11 S (S: the cloud's size plus its largest coordinate magnitude), so a
+ * cube gives facets = 12 and planar_faces = 6.
  *
- * Tolerances, both relative to the cloud's size plus its largest coordinate magnitude (S):
- * - points within 1e-6 S of an earlier point are merged into it (about 0.3 um for a 200 mm
- *   workspace): clusters of near duplicates make facets too small for their planes to be
- *   trusted;
- * - points within 1e-11 S of a facet plane count as lying on it.
- * So duplicates, points inside a face and points on an edge are never hull vertices, only the
- * extreme corners are, and every input point is inside the hull to within about 1e-6 S.
+ * Degenerate input (fewer than 4 points, all the same point, collinear or coplanar to
+ * Qhull's precision) has no volume: an empty mesh and `degenerate = true`, never an error.
  */
 #pragma once
 
@@ -41,10 +40,11 @@ struct HullMesh {
 };
 
 /**
- * Triangulated convex hull of the points (quickhull).
+ * Triangulated convex hull of the points (Qhull).
  * @param points_mm any number of points; duplicates and coplanar points are allowed
  * @return the hull, or an empty mesh when the points span no volume
  * @throws std::invalid_argument if a coordinate is NaN or infinite
+ * @throws std::runtime_error if Qhull fails for another reason (its message included)
  */
 HullMesh convexHullMesh(const std::vector<Eigen::Vector3d>& points_mm);
 
