@@ -18,7 +18,8 @@ constexpr double kRadToDeg = 180.0 / kPi;
 
 long explorationSize(const RobotConfig& robot, const ExplorationOptions& options) {
   long n = 1;
-  for (int i = 0; i < robot.segment_count; ++i) n *= static_cast<long>(options.directions) * options.bends;
+  for (int i = 0; i < robot.segment_count; ++i)
+    n *= static_cast<long>(options.directions) * options.bends;
   return n;
 }
 
@@ -31,22 +32,28 @@ Pose explorationPose(const RobotConfig& robot, const ExplorationOptions& options
     index /= states;
     const long direction = state / options.bends;
     const long bend = state % options.bends + 1;
-    pose.theta1_rad[i] = static_cast<float>(2.0 * kPi * static_cast<double>(direction) / options.directions);
-    pose.theta2_rad[i] = static_cast<float>(robot.segments[i].max_bend_rad * static_cast<double>(bend) / options.bends);
+    pose.theta1_rad[i] =
+        static_cast<float>(2.0 * kPi * static_cast<double>(direction) / options.directions);
+    pose.theta2_rad[i] = static_cast<float>(robot.segments[i].max_bend_rad *
+                                            static_cast<double>(bend) / options.bends);
   }
   return pose;
 }
 
 const char* shapeModelName(ShapeModel model) {
   switch (model) {
-    case ShapeModel::kPiecewiseConstantCurvature: return "pcc";
-    case ShapeModel::kCosserat: return "cosserat";
-    default: return "cc";
+    case ShapeModel::kPiecewiseConstantCurvature:
+      return "pcc";
+    case ShapeModel::kCosserat:
+      return "cosserat";
+    default:
+      return "cc";
   }
 }
 
 WorkspaceSample evaluatePose(const RobotDescription& robot, const Pose& pose,
-                             const ExplorationOptions& options, mechanics::CosseratWarmStart* warm) {
+                             const ExplorationOptions& options,
+                             mechanics::CosseratWarmStart* warm) {
   const RobotConfig& core = robot.core;
   WorkspaceSample sample;
   sample.pose = pose;
@@ -72,15 +79,19 @@ WorkspaceSample evaluatePose(const RobotDescription& robot, const Pose& pose,
     TendonPulls achieved{};
     for (int i = 0; i < core.segment_count; ++i) {
       for (int k = 0; k < core.segments[i].tendon_count; ++k) {
-        achieved.pull_mm[i][k] = servoAngleToPull_mm(core.segments[i].tendons[k].servo, sample.servos.servo[i][k].angle_deg);
+        achieved.pull_mm[i][k] = servoAngleToPull_mm(core.segments[i].tendons[k].servo,
+                                                     sample.servos.servo[i][k].angle_deg);
       }
     }
     mechanics::CosseratOptions solve_options = options.cosserat;
     solve_options.record_samples = false;
-    const mechanics::CosseratResult result = mechanics::solveDisplacements(robot, achieved, solve_options, warm);
+    const mechanics::CosseratResult result =
+        mechanics::solveDisplacements(robot, achieved, solve_options, warm);
     sample.solved = result.ok();
     sample.iterations = result.iterations;
-    if (!result.ok()) sample.solve_message = std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
+    if (!result.ok())
+      sample.solve_message =
+          std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
     if (result.ok()) tip = result.frames.tip;
   }
   sample.tip_mm = tip.translation();
@@ -102,12 +113,14 @@ std::vector<WorkspaceSample> exploreWorkspace(const RobotDescription& robot,
   std::string first_failure;
   mechanics::CosseratWarmStart warm;
   for (long i = 0; i < total; ++i) {
-    WorkspaceSample sample = evaluatePose(robot, explorationPose(robot.core, options, i), options, &warm);
+    WorkspaceSample sample =
+        evaluatePose(robot, explorationPose(robot.core, options, i), options, &warm);
     sample.index = static_cast<int>(i);
     if (sample.below_base) {
       ++skipped;
     } else if (!sample.solved) {
-      if (failed++ == 0) first_failure = "motion " + std::to_string(i) + ": " + sample.solve_message;
+      if (failed++ == 0)
+        first_failure = "motion " + std::to_string(i) + ": " + sample.solve_message;
     } else {
       kept.push_back(sample);
     }
@@ -126,7 +139,8 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "index";
-  for (int i = 0; i < robot.segment_count; ++i) out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
+  for (int i = 0; i < robot.segment_count; ++i)
+    out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
   out << ",tip_x_mm,tip_y_mm,tip_z_mm,axis_x,axis_y,axis_z,min_z_mm,clamped_servos";
   for (int i = 0; i < robot.segment_count; ++i) {
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {
@@ -147,7 +161,8 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
     out.precision(3);
     out << "," << s.min_z_mm << "," << int(s.servos.clamped_count);
     for (int i = 0; i < robot.segment_count; ++i) {
-      for (int k = 0; k < robot.segments[i].tendon_count; ++k) out << "," << s.servos.servo[i][k].angle_deg;
+      for (int k = 0; k < robot.segments[i].tendon_count; ++k)
+        out << "," << s.servos.servo[i][k].angle_deg;
     }
     out << "\n";
   }
@@ -164,7 +179,8 @@ WorkspaceStats summarize(const RobotDescription& robot, const std::vector<Worksp
   stats.composed = static_cast<int>(composed);
   stats.reached = static_cast<int>(kept.size());
   stats.failed_solves = failed_solves;
-  stats.skipped_below_base = static_cast<int>(composed - static_cast<long>(kept.size())) - failed_solves;
+  stats.skipped_below_base =
+      static_cast<int>(composed - static_cast<long>(kept.size())) - failed_solves;
   stats.spine_length_mm = robot.spineLength_mm();
   if (kept.empty()) return stats;
   stats.min_mm = stats.max_mm = kept.front().tip_mm;

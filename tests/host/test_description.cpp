@@ -37,8 +37,10 @@ void expectRejected(const std::string& text, const std::string& field, const std
   } catch (const DescriptionError& e) {
     const std::string message = e.what();
     EXPECT_EQ(message.rfind("variant.toml:", 0), 0u) << message;
-    EXPECT_NE(message.find(field), std::string::npos) << "field '" << field << "' not named in: " << message;
-    EXPECT_TRUE(std::regex_search(message, std::regex(what))) << "'" << what << "' not in: " << message;
+    EXPECT_NE(message.find(field), std::string::npos)
+        << "field '" << field << "' not named in: " << message;
+    EXPECT_TRUE(std::regex_search(message, std::regex(what)))
+        << "'" << what << "' not in: " << message;
   }
 }
 
@@ -57,7 +59,8 @@ void expectRejectedAt(const std::string& text, const std::string& written, const
     parseRobotDescription(text, "variant.toml");
   } catch (const DescriptionError& e) {
     const std::string prefix = "variant.toml:" + std::to_string(lineOf(text, written)) + ":";
-    EXPECT_EQ(std::string(e.what()).rfind(prefix, 0), 0u) << "not at '" << written << "': " << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(prefix, 0), 0u)
+        << "not at '" << written << "': " << e.what();
   }
 }
 
@@ -142,18 +145,23 @@ count = 4
   EXPECT_FALSE(robot.pulley_radius_derived[0]);
   EXPECT_TRUE(robot.pulley_radius_derived[1]);
   EXPECT_EQ(robot.core.gripper.channel, kNoChannel);
-  EXPECT_NEAR(robot.physics[0].backbone.bending_inertia_mm4, 3.14159265358979 * std::pow(1.2, 4) / 64, 1e-12);
+  EXPECT_NEAR(robot.physics[0].backbone.bending_inertia_mm4,
+              3.14159265358979 * std::pow(1.2, 4) / 64, 1e-12);
 }
 
 TEST(Description, SyntaxErrorNamesLineAndColumn) {
-  expectRejected(edited("frame_hz = 50", "frame_hz = = 50"), "syntax error", "variant.toml:[0-9]+:[0-9]+");
+  expectRejected(edited("frame_hz = 50", "frame_hz = = 50"), "syntax error",
+                 "variant.toml:[0-9]+:[0-9]+");
 }
 TEST(Description, UnknownTopLevelFieldIsRejected) {
-  expectRejected(edited("mapping = \"paper\"", "mapping = \"paper\"\ncolour = \"blue\""), "colour", "unknown field");
+  expectRejected(edited("mapping = \"paper\"", "mapping = \"paper\"\ncolour = \"blue\""), "colour",
+                 "unknown field");
 }
 TEST(Description, UnknownNestedFieldIsRejected) {
-  expectRejected(edited("gap_mm = 6.0", "gap_mm = 6.0\ngap_inches = 0.2"), "disc.gap_inches", "unknown field");
-  expectRejected(edited("max_bend_deg = 90\nchannels = [4, 5, 6, 7]", "max_bend_deg = 90\nmax_bend = 3\nchannels = [4, 5, 6, 7]"),
+  expectRejected(edited("gap_mm = 6.0", "gap_mm = 6.0\ngap_inches = 0.2"), "disc.gap_inches",
+                 "unknown field");
+  expectRejected(edited("max_bend_deg = 90\nchannels = [4, 5, 6, 7]",
+                        "max_bend_deg = 90\nmax_bend = 3\nchannels = [4, 5, 6, 7]"),
                  "segment[1].max_bend", "unknown field");
 }
 TEST(Description, MissingRequiredField) {
@@ -161,12 +169,14 @@ TEST(Description, MissingRequiredField) {
   expectRejected(edited("offset_mm = 5.5", ""), "tendons.offset_mm", "missing");
 }
 TEST(Description, WrongType) {
-  expectRejected(edited("height_mm = 4.0", "height_mm = \"4\""), "disc.height_mm", "must be a number");
+  expectRejected(edited("height_mm = 4.0", "height_mm = \"4\""), "disc.height_mm",
+                 "must be a number");
   expectRejected(edited("count = 5", "count = 5.5"), "disc.count", "must be an integer");
 }
 TEST(Description, OutOfRange) {
   expectRejected(edited("frame_hz = 50", "frame_hz = 5000"), "pca9685.frame_hz", "must be in");
-  expectRejected(edited("oscillator_hz = 25_000_000", "oscillator_hz = 2_000"), "pca9685.oscillator_hz", "must be in");
+  expectRejected(edited("oscillator_hz = 25_000_000", "oscillator_hz = 2_000"),
+                 "pca9685.oscillator_hz", "must be in");
   expectRejected(edited("direction = 1", "direction = 2"), "servo.direction", "integer in");
   expectRejected(edited("mapping = \"paper\"", "mapping = \"papr\""), "mapping", "must be one of");
 }
@@ -181,25 +191,33 @@ TEST(Description, SegmentCountLimits) {
   expectRejected(text.substr(0, first) + text.substr(gripper), "segment", "missing");
 }
 TEST(Description, TendonCountLimits) {
-  expectRejected(edited("angles_deg = [0, 90, 180, 270]", "angles_deg = [0, 180]"), "tendons.angles_deg", "3 to 8 tendons");
-  expectRejected(edited("angles_deg = [0, 90, 180, 270]", "angles_deg = [0, 40, 80, 120, 160, 200, 240, 280, 320]"),
+  expectRejected(edited("angles_deg = [0, 90, 180, 270]", "angles_deg = [0, 180]"),
                  "tendons.angles_deg", "3 to 8 tendons");
-  expectRejected(edited("angles_deg = [0, 90, 180, 270]", "angles_deg = [0, 180, 90, 270]"), "tendons.angles_deg", "increase");
+  expectRejected(edited("angles_deg = [0, 90, 180, 270]",
+                        "angles_deg = [0, 40, 80, 120, 160, 200, 240, 280, 320]"),
+                 "tendons.angles_deg", "3 to 8 tendons");
+  expectRejected(edited("angles_deg = [0, 90, 180, 270]", "angles_deg = [0, 180, 90, 270]"),
+                 "tendons.angles_deg", "increase");
 }
 TEST(Description, ChannelErrors) {
-  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 3]"), "segment[1].channels", "used twice");
-  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6]"), "segment[1].channels", "one channel per tendon");
-  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 16]"), "segment[1].channels[3]", "integer in");
+  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 3]"),
+                 "segment[1].channels", "used twice");
+  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6]"), "segment[1].channels",
+                 "one channel per tendon");
+  expectRejected(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 16]"),
+                 "segment[1].channels[3]", "integer in");
   expectRejected(edited("channel = 12", "channel = 11"), "gripper.channel", "already a tendon");
 }
 TEST(Description, GeometryErrors) {
   // The offset is inherited from [tendons]: reported there, naming the segment.
   expectRejectedAt(edited("offset_mm = 5.5", "offset_mm = 8"), "offset_mm = 8", "tendons.offset_mm",
                    "tendon 0 of segment\\[0\\] at 8 mm lies outside its disc");
-  expectRejectedAt(edited("channels = [8, 9, 10, 11]", "channels = [8, 9, 10, 11]\n[segment.disc]\ndiameter_mm = 10"),
+  expectRejectedAt(edited("channels = [8, 9, 10, 11]",
+                          "channels = [8, 9, 10, 11]\n[segment.disc]\ndiameter_mm = 10"),
                    "offset_mm = 5.5", "tendons.offset_mm", "segment\\[2\\] .*radius 5 mm");
   // Past what the core's integer geometry holds (uint16 micrometres).
-  expectRejected(edited("offset_mm = 5.5", "offset_mm = 70"), "tendons.offset_mm", "must be in \\[0.01, 65.535\\]");
+  expectRejected(edited("offset_mm = 5.5", "offset_mm = 70"), "tendons.offset_mm",
+                 "must be in \\[0.01, 65.535\\]");
   expectRejected(edited("gap_mm = 6.0", "gap_mm = 0"), "disc.gap_mm", "must be in");
 }
 TEST(Description, ServoConsistency) {
@@ -213,20 +231,24 @@ TEST(Description, ServoConsistency) {
   // A segment's own value that breaks a rule with an inherited one: at the segment's line.
   const std::string own = edited("channels = [4, 5, 6, 7]",
                                  "channels = [4, 5, 6, 7]\n[segment.servo]\nmin_pulse_us = 2500");
-  expectRejectedAt(own, "min_pulse_us = 2500", "segment[1].servo.min_pulse_us", "min_pulse_us must be below");
-  expectRejectedAt(edited("channels = [4, 5, 6, 7]", "channels = [4, 5, 6, 7]\n[segment.servo]\ndirection = [1, 1, 0, 1]"),
+  expectRejectedAt(own, "min_pulse_us = 2500", "segment[1].servo.min_pulse_us",
+                   "min_pulse_us must be below");
+  expectRejectedAt(edited("channels = [4, 5, 6, 7]",
+                          "channels = [4, 5, 6, 7]\n[segment.servo]\ndirection = [1, 1, 0, 1]"),
                    "direction = [1, 1, 0, 1]", "segment[1].servo.direction", "must be 1 or -1");
-  expectRejectedAt(edited("gripper\nmin_pulse_us = 586", "gripper\nmin_pulse_us = 2500"), "min_pulse_us = 2500",
-                   "gripper.min_pulse_us", "min_pulse_us must be below");
-  expectRejected(edited("channels = [0, 1, 2, 3]", "channels = [0, 1, 2, 3]\n[segment.servo]\nzero_deg = [1, 2]"),
+  expectRejectedAt(edited("gripper\nmin_pulse_us = 586", "gripper\nmin_pulse_us = 2500"),
+                   "min_pulse_us = 2500", "gripper.min_pulse_us", "min_pulse_us must be below");
+  expectRejected(edited("channels = [0, 1, 2, 3]",
+                        "channels = [0, 1, 2, 3]\n[segment.servo]\nzero_deg = [1, 2]"),
                  "segment[0].servo.zero_deg", "one value per tendon");
 }
 TEST(Description, BendBeyondAHalfTurnIsRefused) {
   // Past 180 deg the mappings have no answer and eq. (1) would give a zero pulley radius.
   for (const char* bend : {"181", "270", "360"}) {
-    const std::string text = edited("max_bend_deg = 90\nchannels = [4", std::string("max_bend_deg = ") + bend +
-                                                                          "\nchannels = [4");
-    expectRejectedAt(text, std::string("max_bend_deg = ") + bend, "segment[1].max_bend_deg", "at most 180 deg");
+    const std::string text = edited("max_bend_deg = 90\nchannels = [4",
+                                    std::string("max_bend_deg = ") + bend + "\nchannels = [4");
+    expectRejectedAt(text, std::string("max_bend_deg = ") + bend, "segment[1].max_bend_deg",
+                     "at most 180 deg");
   }
   const RobotDescription half_turn =
       parseRobotDescription(edited("max_bend_deg = 90", "max_bend_deg = 180"), "variant.toml");
@@ -234,16 +256,21 @@ TEST(Description, BendBeyondAHalfTurnIsRefused) {
 }
 TEST(Description, UnknownFieldComesBeforeMissing) {
   // A misspelt required field is reported as unknown, not as the required one missing.
-  const std::string text = edited("max_bend_deg = 90\nchannels = [4", "max_bend = 90\nchannels = [4");
+  const std::string text =
+      edited("max_bend_deg = 90\nchannels = [4", "max_bend = 90\nchannels = [4");
   expectRejectedAt(text, "max_bend = 90", "segment[1].max_bend", "unknown field");
-  expectRejectedAt(edited("offset_mm = 5.5", "offset = 5.5"), "offset = 5.5", "tendons.offset", "unknown field");
-  expectRejectedAt(edited("youngs_modulus_mpa = 26.0", "youngs_modulus = 26.0"), "youngs_modulus = 26.0",
-                   "backbone.youngs_modulus", "unknown field");
-  expectRejectedAt(edited("cost = 19.80", "price = 19.80"), "price = 19.80", "bom.items[0].price", "unknown field");
+  expectRejectedAt(edited("offset_mm = 5.5", "offset = 5.5"), "offset = 5.5", "tendons.offset",
+                   "unknown field");
+  expectRejectedAt(edited("youngs_modulus_mpa = 26.0", "youngs_modulus = 26.0"),
+                   "youngs_modulus = 26.0", "backbone.youngs_modulus", "unknown field");
+  expectRejectedAt(edited("cost = 19.80", "price = 19.80"), "price = 19.80", "bom.items[0].price",
+                   "unknown field");
   expectRejectedAt(edited("name = \"ENDO", "nme = \"ENDO"), "nme = ", "nme", "unknown field");
 }
 TEST(Description, PaperMappingNeedsOneTendonLayout) {
-  const std::string six = "channels = [8, 9, 10, 11, 13, 14]\n[segment.tendons]\nangles_deg = [0, 60, 120, 180, 240, 300]";
+  const std::string six =
+      "channels = [8, 9, 10, 11, 13, 14]\n[segment.tendons]\nangles_deg = [0, 60, 120, 180, 240, "
+      "300]";
   expectRejectedAt(edited("channels = [8, 9, 10, 11]", six), "mapping = \"paper\"", "mapping",
                    "same tendons in every segment .*segment\\[2\\] 6");
   // The constant-curvature mapping serves any layout.
@@ -265,7 +292,8 @@ TEST(Description, MissingFile) {
   try {
     loadRobotDescription("/nonexistent/robot.toml");
   } catch (const DescriptionError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.toml: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.toml: cannot open"),
+              std::string::npos);
   }
 }
 

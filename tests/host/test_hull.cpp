@@ -299,9 +299,9 @@ TEST(Hull, NearlyDegenerateCloudsGiveADefinedAnswer) {
   const Vector3d far(1e6, -2e6, 3e6);
   std::vector<std::vector<Vector3d>> clouds = {
       {far, far + Vector3d(1e-9, 0, 0), far + Vector3d(0, 1e-9, 0), far + Vector3d(0, 0, 1e-9)},
-      {far, far, far, far + Vector3d(1, 0, 0)},                          // duplicates on a line
-      {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 1e-300}},                 // flat to 1e-300
-      {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 1e-15}},       // collinear to 1e-15
+      {far, far, far, far + Vector3d(1, 0, 0)},                     // duplicates on a line
+      {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 1e-300}},            // flat to 1e-300
+      {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 1e-15}},  // collinear to 1e-15
   };
   for (size_t c = 0; c < clouds.size(); ++c) {
     SCOPED_TRACE("cloud " + std::to_string(c));

@@ -76,19 +76,19 @@ struct TendonConfig {
 
 /// One segment: a stack of discs bent by its own tendons, which end at its last disc.
 struct SegmentConfig {
-  uint8_t disc_count;     ///< discs in the segment (ENDO: 5); one gap below each disc
-  uint8_t tendon_count;   ///< tendons ending at this segment (ENDO: 4)
-  float gap_mm;           ///< free ligament length between two discs at rest (paper's L)
-  float disc_height_mm;   ///< rigid disc thickness
-  float max_bend_rad;     ///< largest theta2 the segment is designed for (sets eq. 1)
+  uint8_t disc_count;    ///< discs in the segment (ENDO: 5); one gap below each disc
+  uint8_t tendon_count;  ///< tendons ending at this segment (ENDO: 4)
+  float gap_mm;          ///< free ligament length between two discs at rest (paper's L)
+  float disc_height_mm;  ///< rigid disc thickness
+  float max_bend_rad;    ///< largest theta2 the segment is designed for (sets eq. 1)
   TendonConfig tendons[kMaxTendons];  ///< sorted by angle_rad, increasing
 };
 
 /// PCA9685 16-channel PWM board.
 struct Pca9685Config {
-  uint8_t i2c_address;   ///< 7-bit address (default 0x40)
+  uint8_t i2c_address;     ///< 7-bit address (default 0x40)
   uint32_t oscillator_hz;  ///< internal oscillator, nominal 25 MHz, real chips 23-27 MHz
-  float frame_hz;        ///< PWM frame rate (servos: 50 Hz)
+  float frame_hz;          ///< PWM frame rate (servos: 50 Hz)
 };
 
 /// A gripper driven by one more servo (angle in degrees, open and closed positions).
