@@ -6,10 +6,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 # Calibration: nonlinear least squares (host/src/calibration).
 find_package(Ceres REQUIRED)
+find_package(Qhull REQUIRED)  # reentrant libqhull_r: the workspace's convex hull
 
 file(GLOB_RECURSE ENDO_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(endo_host STATIC ${ENDO_HOST_SOURCES})
 target_include_directories(endo_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(endo_host PUBLIC endo_core Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus)
-target_link_libraries(endo_host PRIVATE Ceres::ceres)
+# nlohmann-json is public: the calibration summary (calibration/evaluation.hpp) is JSON.
+target_link_libraries(endo_host PUBLIC endo_core Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus Qhull::qhull_r Ceres::ceres)
 target_compile_definitions(endo_host PRIVATE ENDO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
