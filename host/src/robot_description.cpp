@@ -317,7 +317,98 @@ struct Inherited {
   std::string backbone_source;
   std::vector<double> tendon_angles_deg;
   double tendon_offset_mm = 0;
+  /// [model]: the per-segment model values every segment starts from (tendons: one value for
+  /// every tendon, in tendons[0]).
+  SegmentCorrection model;
 };
+
+// Bounds of the calibrated model values: wide enough for any real robot, narrow enough that a
+// typo (a 10x slip, a wrong unit) is refused.
+constexpr double kMaxZeroOffset_mm = 50, kMaxCompliance_mm_per_N = 10, kMaxPretension_N = 100;
+constexpr double kMaxAngleOffset_deg = 180, kMaxRadialOffset_mm = 50, kMinScale = 1e-3,
+                 kMaxScale = 1e3, kMaxFriction = 10;
+
+// The segment-level model values of [model] or [segment.model]; `base` gives the defaults.
+void readModelScalars(TableReader& t, const SegmentCorrection& base, SegmentCorrection& out) {
+  out.bending_stiffness_scale =
+      t.number("bending_stiffness_scale", kMinScale, kMaxScale, base.bending_stiffness_scale);
+  out.axial_stiffness_scale =
+      t.number("axial_stiffness_scale", kMinScale, kMaxScale, base.axial_stiffness_scale);
+  out.torsion_stiffness_scale =
+      t.number("torsion_stiffness_scale", kMinScale, kMaxScale, base.torsion_stiffness_scale);
+  out.friction_coefficient =
+      t.number("friction_coefficient", 0, kMaxFriction, base.friction_coefficient);
+}
+
+// The per-tendon model values of tendon k (of n): one value for all, or one per tendon.
+TendonCorrection readTendonModel(TableReader& t, int k, int n, const TendonCorrection& base) {
+  TendonCorrection c;
+  c.zero_offset_mm = servoValue(t, "tendon_zero_offset_mm", k, n, -kMaxZeroOffset_mm,
+                                kMaxZeroOffset_mm, base.zero_offset_mm);
+  c.compliance_mm_per_N = servoValue(t, "tendon_compliance_mm_per_N", k, n, 0,
+                                     kMaxCompliance_mm_per_N, base.compliance_mm_per_N);
+  c.pretension_N =
+      servoValue(t, "tendon_pretension_N", k, n, 0, kMaxPretension_N, base.pretension_N);
+  c.angle_offset_deg = servoValue(t, "tendon_angle_offset_deg", k, n, -kMaxAngleOffset_deg,
+                                  kMaxAngleOffset_deg, base.angle_offset_deg);
+  c.radial_offset_mm = servoValue(t, "tendon_radial_offset_mm", k, n, -kMaxRadialOffset_mm,
+                                  kMaxRadialOffset_mm, base.radial_offset_mm);
+  return c;
+}
+
+// A 3-vector field (array of three numbers in [lo, hi]); false when absent.
+bool readVector3(TableReader& t, const std::string& key, double lo, double hi, double out[3]) {
+  const toml::array* a = t.array(key);
+  if (!a) return false;
+  if (a->size() != 3) {
+    t.fail(key, "needs 3 numbers (x, y, z), got " + std::to_string(a->size()), t.node(key));
+  }
+  for (size_t k = 0; k < 3; ++k) {
+    out[k] = t.checkNumber(key + "[" + std::to_string(k) + "]", *a->get(k), lo, hi);
+  }
+  return true;
+}
+
+// Top-level [model]: gravity direction in the base frame and the defaults of [segment.model].
+void readModelDefaults(TableReader model, RobotDescription& d, SegmentCorrection& out) {
+  if (readVector3(model, "gravity_direction", -1e3, 1e3, d.gravity_direction)) {
+    const double* g = d.gravity_direction;
+    if (!(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 1e-12)) {
+      model.fail("gravity_direction", "must not be the zero vector");
+    }
+  }
+  readModelScalars(model, SegmentCorrection{}, out);
+  // Top level: one value for every tendon of every segment (segments differ in tendon count).
+  out.tendons.assign(1, readTendonModel(model, 0, 1, TendonCorrection{}));
+  model.finish();
+}
+
+// [segment.model]: this segment's corrections, starting from [model]. `offsets_mm` are the
+// nominal radial offsets: a correction may not move a hole onto or through the axis.
+SegmentCorrection readSegmentModel(TableReader model, const SegmentCorrection& defaults,
+                                   const std::vector<double>& offsets_mm) {
+  SegmentCorrection c;
+  readModelScalars(model, defaults, c);
+  const int n = static_cast<int>(offsets_mm.size());
+  for (int k = 0; k < n; ++k) {
+    c.tendons.push_back(readTendonModel(model, k, n, defaults.tendons.at(0)));
+    if (!(offsets_mm[k] + c.tendons.back().radial_offset_mm > 0.0)) {
+      model.fail("tendon_radial_offset_mm",
+                 "tendon " + std::to_string(k) + ": offset " + std::to_string(offsets_mm[k]) +
+                     " mm plus this correction puts the hole on or through the axis");
+    }
+  }
+  model.finish();
+  return c;
+}
+
+// [tracker]: the robot base in the tracker frame and the marker offset in the tip frame.
+void readTracker(TableReader tracker, TrackerPlacement& out) {
+  readVector3(tracker, "base_position_mm", -1e5, 1e5, out.base_position_mm);
+  readVector3(tracker, "base_rotation_deg", -360, 360, out.base_rotation_deg);
+  readVector3(tracker, "marker_offset_mm", -1e4, 1e4, out.marker_offset_mm);
+  tracker.finish();
+}
 
 // name, mapping, and no top-level key this format does not know.
 void readTopLevel(TableReader& top, const toml::table& root, RobotDescription& d) {
@@ -325,12 +416,12 @@ void readTopLevel(TableReader& top, const toml::table& root, RobotDescription& d
   // confusing "missing table" error.
   static const std::set<std::string> kTopLevel = {"name",    "mapping",  "pca9685", "servo",
                                                   "disc",    "backbone", "tendons", "segment",
-                                                  "gripper", "bom"};
+                                                  "gripper", "bom",      "model",   "tracker"};
   for (auto&& [key, value] : root) {
     if (!kTopLevel.count(std::string(key.str()))) {
       top.fail(std::string(key.str()),
                "unknown field (known here: name, mapping, pca9685, servo, disc, backbone, "
-               "tendons, segment, gripper, bom)",
+               "tendons, segment, gripper, bom, model, tracker)",
                &value);
     }
   }
@@ -364,6 +455,7 @@ Inherited readInherited(TableReader& top, RobotDescription& d) {
   TableReader backbone = top.table("backbone", true);
   inherited.backbone = readBackbone(backbone, nullptr, nullptr, inherited.backbone_source);
   readTendonDefaults(top.table("tendons", true), inherited);
+  readModelDefaults(top.table("model"), d, inherited.model);
   return inherited;
 }
 
@@ -459,7 +551,7 @@ void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
 // Returns the pulley radius the file gives, if it gives one (else eq. (1) derives it later).
 std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
                                   std::set<long>& channels_used, SegmentConfig& core,
-                                  SegmentPhysics& physics) {
+                                  SegmentPhysics& physics, SegmentCorrection& correction) {
   TableReader seg_disc = seg.table("disc");
   const DiscDefaults disc = readDisc(seg_disc, &inherited.disc);
   core.disc_count = static_cast<uint8_t>(disc.count);
@@ -474,6 +566,7 @@ std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
 
   std::vector<double> angles_deg, offsets_mm;
   readSegmentTendons(seg, inherited, physics.disc_diameter_mm, angles_deg, offsets_mm);
+  correction = readSegmentModel(seg.table("model"), inherited.model, offsets_mm);
 
   core.max_bend_rad =
       static_cast<float>(seg.number("max_bend_deg", 1, 360, std::nullopt) * kDegToRad);
@@ -504,9 +597,11 @@ void readSegments(TableReader& top, const Inherited& inherited, RobotDescription
     auto table = segments->get(i)->as_table();
     if (!table) top.fail("segment", where + " must be a table");
     SegmentPhysics physics;
+    SegmentCorrection correction;
     given_radius[i] = readSegment(TableReader(top.file(), table, where), inherited, channels_used,
-                                  d.core.segments[i], physics);
+                                  d.core.segments[i], physics, correction);
     d.physics.push_back(physics);
+    d.corrections.push_back(correction);
   }
 
   // Pulley radii: given, or eq. (1) R_i psi_max = sum_{j<=i} S_j,max.
@@ -597,6 +692,7 @@ RobotDescription parseRobotDescription(const std::string& text, const std::strin
   readSegments(top, inherited, d, channels_used);
   readGripper(top.table("gripper"), inherited.servo, channels_used, d.core.gripper);
   readBom(top.table("bom"), d);
+  readTracker(top.table("tracker"), d.tracker);
   top.finish();
   return d;
 }

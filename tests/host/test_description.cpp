@@ -191,5 +191,66 @@ TEST(Description, MissingFile) {
   }
 }
 
+// [model], [segment.model], [tracker]: absent = the uncalibrated defaults; given values land
+// in RobotDescription; bad ones are refused with file:line:col and the field.
+TEST(Description, ModelCorrectionsDefaultToNone) {
+  const RobotDescription d = parseRobotDescription(defaultText(), "endo.toml");
+  ASSERT_EQ(d.corrections.size(), 3u);
+  for (const SegmentCorrection& c : d.corrections) {
+    EXPECT_EQ(c.bending_stiffness_scale, 1.0);
+    EXPECT_EQ(c.friction_coefficient, 0.0);
+    ASSERT_EQ(c.tendons.size(), 4u);
+    for (const TendonCorrection& t : c.tendons) {
+      EXPECT_EQ(t.zero_offset_mm, 0.0);
+      EXPECT_EQ(t.angle_offset_deg, 0.0);
+      EXPECT_EQ(t.radial_offset_mm, 0.0);
+    }
+  }
+  EXPECT_EQ(d.gravity_direction[2], -1.0);
+  EXPECT_EQ(d.tracker.marker_offset_mm[2], 0.0);
+}
+TEST(Description, ModelCorrectionsAreRead) {
+  const std::string text = edited(
+      "max_bend_deg = 90\nchannels = [4, 5, 6, 7]",
+      "max_bend_deg = 90\nchannels = [4, 5, 6, 7]\n[segment.model]\n"
+      "tendon_zero_offset_mm = [0.1, -0.2, 0.3, 0]\ntendon_angle_offset_deg = 2.5\n"
+      "axial_stiffness_scale = 3\n") +
+      "\n[model]\ngravity_direction = [1, 0, 0]\nfriction_coefficient = 0.1\n"
+      "tendon_compliance_mm_per_N = 0.01\n[tracker]\nbase_position_mm = [10, 20, 30]\n"
+      "base_rotation_deg = [0, 0, 90]\nmarker_offset_mm = [0, 0, 12.5]\n";
+  const RobotDescription d = parseRobotDescription(text, "variant.toml");
+  EXPECT_EQ(d.corrections[1].tendons[1].zero_offset_mm, -0.2);
+  EXPECT_EQ(d.corrections[1].tendons[3].angle_offset_deg, 2.5);
+  EXPECT_EQ(d.corrections[1].axial_stiffness_scale, 3.0);
+  EXPECT_EQ(d.corrections[0].axial_stiffness_scale, 1.0);
+  // [model] is every segment's default, also under a segment's own table.
+  EXPECT_EQ(d.corrections[1].friction_coefficient, 0.1);
+  EXPECT_EQ(d.corrections[2].tendons[0].compliance_mm_per_N, 0.01);
+  EXPECT_EQ(d.corrections[0].tendons[0].zero_offset_mm, 0.0);
+  EXPECT_EQ(d.gravity_direction[0], 1.0);
+  EXPECT_EQ(d.tracker.base_position_mm[1], 20.0);
+  EXPECT_EQ(d.tracker.base_rotation_deg[2], 90.0);
+  EXPECT_EQ(d.tracker.marker_offset_mm[2], 12.5);
+}
+TEST(Description, BadModelCorrectionsAreRefused) {
+  const std::string seg = "max_bend_deg = 90\nchannels = [4, 5, 6, 7]";
+  expectRejected(edited(seg, seg + "\n[segment.model]\ntendon_zero_offset_mm = [1, 2]"),
+                 "segment[1].model.tendon_zero_offset_mm", "variant.toml:[0-9]+:[0-9]+: .*one value per tendon");
+  expectRejected(edited(seg, seg + "\n[segment.model]\nbending_stiffness_scale = 0"),
+                 "segment[1].model.bending_stiffness_scale", "variant.toml:[0-9]+:[0-9]+: .*must be in");
+  expectRejected(edited(seg, seg + "\n[segment.model]\ntendon_radial_offset_mm = -6"),
+                 "segment[1].model.tendon_radial_offset_mm", "through the axis");
+  expectRejected(edited(seg, seg + "\n[segment.model]\nfriction = 0.1"), "segment[1].model.friction",
+                 "unknown field");
+  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 0, 0]\n", "model.gravity_direction",
+                 "variant.toml:[0-9]+:[0-9]+: .*zero vector");
+  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 1]\n", "model.gravity_direction",
+                 "needs 3 numbers");
+  expectRejected(defaultText() + "\n[model]\ntendon_pretension_N = -1\n", "model.tendon_pretension_N",
+                 "must be in");
+  expectRejected(defaultText() + "\n[tracker]\nmarker_offset_mm = [0, 0, \"a\"]\n",
+                 "tracker.marker_offset_mm[2]", "must be a number");
+}
+
 }  // namespace
 }  // namespace endo::host

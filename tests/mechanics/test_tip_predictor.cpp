@@ -147,7 +147,7 @@ TEST(TipPredictor, CcAndPccMatchTheirForwardKinematics) {
   pose.theta1_rad[2] = 3.0f, pose.theta2_rad[2] = 1.1f;
   TipPredictorOptions o;
   o.record_shape = true;
-  TipPredictor cc(d, ShapeModel::kConstantCurvature, o), pcc(d, ShapeModel::kPcc, o);
+  TipPredictor cc(d, ShapeModel::kConstantCurvature, o), pcc(d, ShapeModel::kPiecewiseConstantCurvature, o);
   const TipPrediction a = cc.predictFromPose(pose, Mapping::kConstantCurvature);
   const TipPrediction b = pcc.predictFromPose(pose, Mapping::kConstantCurvature);
   ASSERT_TRUE(a.ok()) << a.message;
@@ -208,14 +208,10 @@ TEST(TipPredictor, RefusesBadInput) {
   EXPECT_NE(r.message.find("displacements_mm[0][2]"), std::string::npos) << r.message;
   d.corrections.resize(1);
   d.corrections[0].tendons.resize(3);  // 4 tendons
-  TipPredictor bad(d, ShapeModel::kPcc);
+  TipPredictor bad(d, ShapeModel::kPiecewiseConstantCurvature);
   r = bad.predictFromDisplacements(TendonValues{});
   EXPECT_EQ(r.status, SolveStatus::kInvalidInput);
   EXPECT_NE(r.message.find("segments[0].model"), std::string::npos) << r.message;
-  ShapeModel m;
-  EXPECT_TRUE(parseShapeModel("pcc", &m));
-  EXPECT_EQ(m, ShapeModel::kPcc);
-  EXPECT_FALSE(parseShapeModel("CC", &m));
 }
 
 TEST(TrackerPoint, AppliesMarkerOffsetThenBasePose) {

@@ -62,6 +62,68 @@ Pose poseFromAngles(const host::RobotDescription& robot, const std::vector<doubl
   return pose;
 }
 
+namespace {
+
+// The calibrated model values ([model], [segment.model], [tracker]) as `endo design` lists
+// them: per segment the scales and friction, per tendon the five corrections.
+nlohmann::json modelCorrectionsJson(const host::RobotDescription& robot) {
+  nlohmann::json j;
+  const double* g = robot.gravity_direction;
+  j["gravity_direction"] = {g[0], g[1], g[2]};
+  const host::TrackerPlacement& t = robot.tracker;
+  j["tracker"] = {
+      {"base_position_mm", {t.base_position_mm[0], t.base_position_mm[1], t.base_position_mm[2]}},
+      {"base_rotation_deg",
+       {t.base_rotation_deg[0], t.base_rotation_deg[1], t.base_rotation_deg[2]}},
+      {"marker_offset_mm", {t.marker_offset_mm[0], t.marker_offset_mm[1], t.marker_offset_mm[2]}}};
+  for (size_t i = 0; i < robot.corrections.size(); ++i) {
+    const host::SegmentCorrection& c = robot.corrections[i];
+    nlohmann::json seg = {{"index", i + 1},
+                          {"bending_stiffness_scale", c.bending_stiffness_scale},
+                          {"axial_stiffness_scale", c.axial_stiffness_scale},
+                          {"torsion_stiffness_scale", c.torsion_stiffness_scale},
+                          {"friction_coefficient", c.friction_coefficient}};
+    for (const host::TendonCorrection& k : c.tendons) {
+      seg["tendon_zero_offset_mm"].push_back(k.zero_offset_mm);
+      seg["tendon_compliance_mm_per_N"].push_back(k.compliance_mm_per_N);
+      seg["tendon_pretension_N"].push_back(k.pretension_N);
+      seg["tendon_angle_offset_deg"].push_back(k.angle_offset_deg);
+      seg["tendon_radial_offset_mm"].push_back(k.radial_offset_mm);
+    }
+    j["segments"].push_back(seg);
+  }
+  return j;
+}
+
+void printModelCorrections(const host::RobotDescription& robot) {
+  const double* g = robot.gravity_direction;
+  const host::TrackerPlacement& t = robot.tracker;
+  std::printf("\nModel corrections ([model], [segment.model]; defaults = uncalibrated)\n");
+  std::printf("  gravity direction (base frame) %.4g %.4g %.4g\n", g[0], g[1], g[2]);
+  std::printf(
+      "  tracker: base at %.4g %.4g %.4g mm, rotation %.4g %.4g %.4g deg, marker %.4g %.4g "
+      "%.4g mm\n",
+      t.base_position_mm[0], t.base_position_mm[1], t.base_position_mm[2], t.base_rotation_deg[0],
+      t.base_rotation_deg[1], t.base_rotation_deg[2], t.marker_offset_mm[0], t.marker_offset_mm[1],
+      t.marker_offset_mm[2]);
+  std::printf(
+      "  seg  EI x   EA x   GJ x   friction  tendon: zero mm, compliance mm/N, "
+      "pretension N, angle deg, radial mm\n");
+  for (size_t i = 0; i < robot.corrections.size(); ++i) {
+    const host::SegmentCorrection& c = robot.corrections[i];
+    std::printf("  %3zu  %5.3g  %5.3g  %5.3g  %8.3g ", i + 1, c.bending_stiffness_scale,
+                c.axial_stiffness_scale, c.torsion_stiffness_scale, c.friction_coefficient);
+    for (size_t k = 0; k < c.tendons.size(); ++k) {
+      const host::TendonCorrection& tc = c.tendons[k];
+      std::printf(" [%zu] %g/%g/%g/%g/%g", k + 1, tc.zero_offset_mm, tc.compliance_mm_per_N,
+                  tc.pretension_N, tc.angle_offset_deg, tc.radial_offset_mm);
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
 void printDesign(const host::RobotDescription& robot, bool json) {
   const host::DesignReport report = host::computeDesign(robot);
   if (json) {
@@ -91,6 +153,7 @@ void printDesign(const host::RobotDescription& robot, bool json) {
     j["bom_total"] = report.bom_total;
     j["currency"] = robot.currency;
     j["sweep_poses"] = report.sweep_poses;
+    j["model"] = modelCorrectionsJson(robot);
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
@@ -118,6 +181,7 @@ void printDesign(const host::RobotDescription& robot, bool json) {
                 i + 1, s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg,
                 s.cc.max_deg, s.cc.clamped_poses);
   }
+  printModelCorrections(robot);
   std::printf("\nBill of materials (paper, Table I)\n");
   for (const host::BomItem& item : robot.bom) {
     std::printf("  %-40s %8s  %8.2f %s\n", item.part.c_str(), item.quantity.c_str(), item.cost,

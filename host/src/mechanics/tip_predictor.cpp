@@ -25,28 +25,6 @@ TipPrediction invalid(const std::string& message) {
 
 }  // namespace
 
-const char* shapeModelName(ShapeModel model) {
-  switch (model) {
-    case ShapeModel::kConstantCurvature:
-      return "cc";
-    case ShapeModel::kPcc:
-      return "pcc";
-    case ShapeModel::kCosserat:
-      return "cosserat";
-  }
-  return "unknown";
-}
-
-bool parseShapeModel(const std::string& name, ShapeModel* model) {
-  for (ShapeModel m : {ShapeModel::kConstantCurvature, ShapeModel::kPcc, ShapeModel::kCosserat}) {
-    if (name == shapeModelName(m)) {
-      *model = m;
-      return true;
-    }
-  }
-  return false;
-}
-
 TipPredictor::TipPredictor(RobotDescription desc, ShapeModel model, TipPredictorOptions options)
     : desc_(std::move(desc)), model_(model), options_(std::move(options)) {
   cosserat_ = options_.cosserat;
@@ -114,7 +92,7 @@ TipPrediction TipPredictor::predictCc(const TendonValues& displacements_mm) cons
   p.pose = inv.pose;
   p.slack_mm = inv.slack_mm;
   p.residual = inv.residual_mm;
-  const bool pcc = model_ == ShapeModel::kPcc;
+  const bool pcc = model_ == ShapeModel::kPiecewiseConstantCurvature;
   if (options_.record_shape) {
     p.shape =
         pcc ? pccForwardKinematics(desc_.core, inv.pose) : forwardKinematics(desc_.core, inv.pose);

@@ -21,21 +21,14 @@
 #include "endo/host/mechanics/cc_inverse.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/robot_description.hpp"
+#include "endo/host/workspace.hpp"
 
 namespace endo::host::mechanics {
 
-/// Which model turns tendon displacements into a shape.
-enum class ShapeModel {
-  kConstantCurvature,  ///< ccPoseFromDisplacements, then one arc per segment (kinematics.hpp)
-  kPcc,                ///< ccPoseFromDisplacements, then one arc per gap, rigid discs (pcc.hpp)
-  kCosserat,           ///< Cosserat-rod statics, displacement drive (cosserat.hpp)
-};
-
-/// Name of a model as the command line spells it ("cc", "pcc", "cosserat").
-const char* shapeModelName(ShapeModel model);
-
-/// Parses "cc", "pcc" or "cosserat"; false for anything else.
-bool parseShapeModel(const std::string& name, ShapeModel* model);
+/// The shape models (workspace.hpp): kConstantCurvature and kPiecewiseConstantCurvature
+/// recover the configuration with ccPoseFromDisplacements(), then one arc per segment or per
+/// gap; kCosserat solves the displacement-driven rod statics.
+using endo::host::ShapeModel;
 
 /// Options of a TipPredictor.
 struct TipPredictorOptions {
