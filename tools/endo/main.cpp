@@ -18,6 +18,7 @@ int run(int argc, char** argv) {
   endo::tool::addWorkspaceCommand(app);
   endo::tool::addSerialCommands(app);
   endo::tool::addEvaluateCommand(app);
+  endo::tool::addCalibrateCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {

@@ -121,6 +121,7 @@ ModelScore scorePredictions(const RobotDescription& robot, const Dataset& data, 
   for (Split split : {Split::kTrain, Split::kValidation, Split::kTest}) {
     scoreSet(splitName(split), [split](const Sample& r) { return r.split == split; });
   }
+  scoreSet("heldout", [](const Sample& r) { return r.split != Split::kTrain; });
   std::set<std::string> labels;
   for (const Sample& r : data.rows)
     if (!r.label.empty()) labels.insert(r.label);

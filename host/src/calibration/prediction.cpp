@@ -1,6 +1,7 @@
 // Tip predictions for calibration: commands -> tendon displacements -> model -> tracker point.
 #include "endo/host/calibration/prediction.hpp"
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -104,38 +105,27 @@ class DisplacementCc {
       }
     }
     tension_.assign(rows_.size(), 0.0);
+    const size_t count = rows_.size();
+    qmat_.assign(count * count, 0.0);
+    for (size_t i = 0; i < count; ++i)
+      for (size_t j = 0; j < count; ++j) {
+        double v = i == j ? rows_[i].compliance : 0.0;
+        for (int k = 0; k < dim_; ++k) {
+          v += rows_[i].a[static_cast<size_t>(k)] * hinv_[static_cast<size_t>(k)] *
+               rows_[j].a[static_cast<size_t>(k)];
+        }
+        qmat_[i * count + j] = v;
+      }
   }
 
   // Solves one row; returns false when the iteration did not settle.
   bool solve(const TendonValues& pulls, Pose& pose, RobotConfig& shape, std::string& message) {
     std::vector<double> x(static_cast<size_t>(dim_), 0.0);
     for (size_t t = 0; t < rows_.size(); ++t) addColumn(x, t, tension_[t]);
-    const int kMaxSweeps = 20000;
-    bool settled = false;
-    int sweep = 0;
-    for (; sweep < kMaxSweeps && !settled; ++sweep) {
-      double change = 0;
-      for (size_t t = 0; t < rows_.size(); ++t) {
-        const Row& row = rows_[t];
-        const double d = pulls(row.segment, row.tendon) + row.zero_mm;
-        double ax = 0;
-        for (int j = 0; j < dim_; ++j)
-          ax += row.a[static_cast<size_t>(j)] * x[static_cast<size_t>(j)];
-        const double gap = d - ax - row.compliance * tension_[t];
-        const double updated = std::max(0.0, tension_[t] + gap / row.q);
-        const double delta = updated - tension_[t];
-        if (delta != 0) {
-          addColumn(x, t, delta);
-          tension_[t] = updated;
-          change = std::max(change, std::abs(delta) * row.q);  // length change it made, mm
-        }
-      }
-      settled = change < 1e-10;
-    }
+    const bool settled = activeSet(pulls, x);
     if (!settled) {
       std::fill(tension_.begin(), tension_.end(), 0.0);  // the next row starts cold
-      message = "constant curvature from displacements: tensions did not settle in " +
-                std::to_string(kMaxSweeps) + " sweeps";
+      message = "constant curvature from displacements: the tendon tensions did not settle";
       return false;
     }
     shape = robot_.core;
@@ -155,6 +145,100 @@ class DisplacementCc {
   void reset() { std::fill(tension_.begin(), tension_.end(), 0.0); }
 
  private:
+  double demand(const TendonValues& pulls, size_t t) const {
+    return pulls(rows_[t].segment, rows_[t].tendon) + rows_[t].zero_mm;
+  }
+  // The dual min 1/2 tau'Q tau - tau'd over tau >= 0 (Q = A H^-1 A' + C) by Lawson-Hanson's
+  // active-set method, started from the previous row's set of taut tendons (usually already
+  // the answer: one small solve). Exact up to rounding, so finite differences of whole passes
+  // are smooth.
+  bool activeSet(const TendonValues& pulls, std::vector<double>& x) {
+    const size_t n = rows_.size();
+    Eigen::MatrixXd q(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    Eigen::VectorXd d(static_cast<Eigen::Index>(n));
+    for (size_t i = 0; i < n; ++i) {
+      d(static_cast<Eigen::Index>(i)) = demand(pulls, i);
+      for (size_t j = 0; j < n; ++j)
+        q(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = q_(i, j);
+    }
+    std::vector<bool> free(n, false);
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    auto solveFree = [&](Eigen::VectorXd& z) {
+      std::vector<Eigen::Index> idx;
+      for (size_t i = 0; i < n; ++i)
+        if (free[i]) idx.push_back(static_cast<Eigen::Index>(i));
+      const Eigen::Index m = static_cast<Eigen::Index>(idx.size());
+      Eigen::MatrixXd qf(m, m);
+      Eigen::VectorXd df(m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        df(i) = d(idx[static_cast<size_t>(i)]);
+        for (Eigen::Index j = 0; j < m; ++j)
+          qf(i, j) = q(idx[static_cast<size_t>(i)], idx[static_cast<size_t>(j)]);
+      }
+      const Eigen::VectorXd zf = m ? Eigen::VectorXd(qf.ldlt().solve(df)) : Eigen::VectorXd();
+      z = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+      for (Eigen::Index i = 0; i < m; ++i) z(idx[static_cast<size_t>(i)]) = zf(i);
+    };
+    // Warm start: the previous taut set, if its solution is feasible.
+    {
+      for (size_t i = 0; i < n; ++i) free[i] = tension_[i] > 0;
+      Eigen::VectorXd z;
+      solveFree(z);
+      bool ok = z.allFinite();
+      for (size_t i = 0; i < n && ok; ++i) ok = !free[i] || z(static_cast<Eigen::Index>(i)) > 0;
+      if (ok) {
+        tau = z;
+      } else {
+        std::fill(free.begin(), free.end(), false);
+      }
+    }
+    const double tol = 1e-11;
+    for (int outer = 0; outer < 4 * static_cast<int>(n) + 10; ++outer) {
+      const Eigen::VectorXd w = d - q * tau;
+      Eigen::Index best = -1;
+      double best_w = tol;
+      for (size_t i = 0; i < n; ++i) {
+        if (!free[i] && w(static_cast<Eigen::Index>(i)) > best_w) {
+          best_w = w(static_cast<Eigen::Index>(i));
+          best = static_cast<Eigen::Index>(i);
+        }
+      }
+      if (best < 0) {
+        for (size_t i = 0; i < n; ++i) tension_[i] = tau(static_cast<Eigen::Index>(i));
+        std::fill(x.begin(), x.end(), 0.0);
+        for (size_t t = 0; t < n; ++t) addColumn(x, t, tension_[t]);
+        return true;
+      }
+      free[static_cast<size_t>(best)] = true;
+      for (int inner = 0; inner < static_cast<int>(n) + 2; ++inner) {
+        Eigen::VectorXd z;
+        solveFree(z);
+        if (!z.allFinite()) return false;
+        double alpha = 1;
+        bool feasible = true;
+        for (size_t i = 0; i < n; ++i) {
+          const Eigen::Index e = static_cast<Eigen::Index>(i);
+          if (free[i] && z(e) <= 0) {
+            feasible = false;
+            alpha = std::min(alpha, tau(e) / (tau(e) - z(e)));
+          }
+        }
+        if (feasible) {
+          tau = z;
+          break;
+        }
+        tau += alpha * (z - tau);
+        for (size_t i = 0; i < n; ++i) {
+          if (free[i] && tau(static_cast<Eigen::Index>(i)) <= 1e-14) {
+            free[i] = false;
+            tau(static_cast<Eigen::Index>(i)) = 0;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
   struct Row {
     int segment = 0, tendon = 0;
     std::vector<double> a;
@@ -172,6 +256,8 @@ class DisplacementCc {
   std::vector<double> hinv_;
   std::vector<Row> rows_;
   std::vector<double> tension_;
+  std::vector<double> qmat_;  // Q = A H^-1 A' + C, row-major
+  double q_(size_t i, size_t j) const { return qmat_[i * rows_.size() + j]; }
 };
 
 }  // namespace

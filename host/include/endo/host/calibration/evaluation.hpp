@@ -53,7 +53,7 @@ RigidTransform fitRigid(const std::vector<Eigen::Vector3d>& from,
 
 /// Errors of one set of rows (a split, a label or all) in the three alignments.
 struct SetScore {
-  std::string name;  ///< "all", "train", "val", "test", or "label:NAME"
+  std::string name;  ///< "all", "train", "val", "test", "heldout" (val + test), "label:NAME"
   int rows = 0;      ///< rows in the set
   int failed = 0;    ///< rows the model could not predict
   ErrorStats raw, offset, rigid;
