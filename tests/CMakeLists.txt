@@ -20,6 +20,12 @@ endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
 endo_test_folder(tools endo_host)
 endo_test_folder(ik endo_host)
+# The IK success counts over thousands of targets (minutes): CTest label `slow`, outside the
+# default suite (scripts/test.sh runs -LE slow); run with `ctest --test-dir build -L slow`.
+file(GLOB ik_slow_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ik_slow/*.cpp)
+add_executable(test_ik_slow ${ik_slow_sources})
+target_link_libraries(test_ik_slow PRIVATE endo_host GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_ik_slow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 3600)
 endo_test_folder(twin twin_core)
 # Firmware sources on the host with fake Arduino headers (target defined in firmware/).
 if(TARGET endo_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)

@@ -78,3 +78,83 @@ INSTANTIATE_TEST_SUITE_P(Models, RoundTrip,
 
 }  // namespace
 }  // namespace endo::host::ik
+
+#include "endo/host/ik/cosserat_model.hpp"
+
+namespace endo::host::ik {
+namespace {
+
+// The rod driven by what the servos make of a configuration: the pulls of their clamped
+// angles (a tendon asked to pay out past the servo's zero stays at the zero).
+mechanics::CosseratResult rodTip(const RobotDescription& robot, Mapping mapping, const Pose& pose,
+                                 const mechanics::CosseratOptions& options,
+                                 TendonPulls* made = nullptr) {
+  TendonPulls pulls{}, achieved{};
+  tendonPulls(mapping, robot.core, pose, pulls);
+  ServoTargets servos{};
+  pullsToServoTargets(robot.core, pulls, servos);
+  for (int i = 0; i < robot.segmentCount(); ++i)
+    for (int k = 0; k < robot.core.segments[i].tendon_count; ++k)
+      achieved.pull_mm[i][k] = servoAngleToPull_mm(robot.core.segments[i].tendons[k].servo,
+                                                   servos.servo[i][k].angle_deg);
+  if (made) *made = achieved;
+  return mechanics::solveDisplacements(robot, achieved, options);
+}
+
+// Whether a rod solution keeps its whole backbone above the base plane.
+bool aboveBase(const mechanics::CosseratResult& r) {
+  for (const mechanics::BackboneSample& s : r.samples)
+    if (s.position_mm.z() < 0) return false;
+  return true;
+}
+
+// Cosserat round trips: the rod's tip for a command the servos can make is the target; IK
+// must find a command whose predicted tip is there (not necessarily the same command), or
+// say that it failed. An answer is checked by solving the rod again on the command as the
+// board makes it; the success rate is measured by bench_ik (docs/ik.md).
+void cosseratRoundTrips(CosseratCommand command, Mapping mapping, int targets, int* solved) {
+  const RobotDescription& robot = endo();
+  IkOptions options;
+  options.constraints.mapping = mapping;
+  const mechanics::CosseratOptions rod = ikCosseratOptions();
+  IkSolver solver = makeCosseratSolver(robot, command, rod, options);
+  std::mt19937 rng(21);
+  *solved = 0;
+  for (int t = 0; t < targets; ++t) {
+    const Pose truth = feasiblePose(rng, robot.core, options.constraints);
+    const mechanics::CosseratResult r = rodTip(robot, mapping, truth, rod);
+    ASSERT_TRUE(r.ok()) << r.message;
+    if (!aboveBase(r)) {  // sags below the base: not a target the robot may reach
+      --t;
+      continue;
+    }
+    const Eigen::Vector3d target = r.frames.tip.translation();
+    solver.reset();
+    const IkResult ik = solver.solve({target, std::nullopt});
+    if (!ik.ok()) {
+      EXPECT_FALSE(ik.message.empty());
+      continue;
+    }
+    ++*solved;
+    // The answer, independently: the servo commands it reports, through the rod.
+    TendonPulls made{};
+    for (int i = 0; i < robot.segmentCount(); ++i)
+      for (int k = 0; k < robot.core.segments[i].tendon_count; ++k)
+        made.pull_mm[i][k] = servoAngleToPull_mm(robot.core.segments[i].tendons[k].servo,
+                                                 ik.report.servos.servo[i][k].angle_deg);
+    const mechanics::CosseratResult check = mechanics::solveDisplacements(robot, made, rod);
+    ASSERT_TRUE(check.ok());
+    EXPECT_LT((check.frames.tip.translation() - target).norm(), 0.05)
+        << "target " << target.transpose();
+    EXPECT_EQ(ik.report.over_limit, 0);
+  }
+}
+
+TEST(CosseratRoundTrip, ConfigurationThroughTheCcMapping) {
+  int solved = 0;
+  cosseratRoundTrips(CosseratCommand::kConfiguration, Mapping::kConstantCurvature, 4, &solved);
+  EXPECT_GE(solved, 3);
+}
+
+}  // namespace
+}  // namespace endo::host::ik

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <stdexcept>
 
@@ -84,6 +85,7 @@ IkSolver::IkSolver(std::unique_ptr<TipModel> model, CommandSpace space, IkOption
     : model_(std::move(model)), space_(std::move(space)), options_(options) {
   if (!model_) throw std::invalid_argument("IkSolver needs a model");
   lower_ = model_->lower();
+  trace_ = std::getenv("ENDO_IK_TRACE") != nullptr;
   upper_ = model_->upper();
 }
 
@@ -253,6 +255,13 @@ IkSolver::Local IkSolver::localSolve(const IkTarget& target, const Eigen::Vector
       if (!added) break;
     }
     if (L.on_target && null_step.norm() < 1e-7) break;
+    if (trace_) {
+      std::fprintf(stderr,
+                   "ik it %d err %.4g mm angle %.3g merit %.4g mu %.2g |step| %.3g |null| %.3g "
+                   "active %zu/%zu\n",
+                   it, L.position_error, L.angle_error, current, mu, step.norm(), null_step.norm(),
+                   active.size(), g.size());
+    }
     Eigen::VectorXd trial_x = L.x + step + null_step;
     project(trial_x);
     if ((trial_x - L.x).norm() < 1e-12) {
@@ -288,7 +297,7 @@ IkSolver::Local IkSolver::localSolve(const IkTarget& target, const Eigen::Vector
       ++rejections;
       null_gain *= 0.5;
     }
-    if (rejections == 2) {
+    if (rejections == 2 || rejections == 6) {
       // Approximate Jacobians (Broyden) may be what stalls: recompute at the current point.
       model_->refreshJacobian();
       ++L.evaluations;
@@ -356,8 +365,24 @@ IkResult IkSolver::solveFrom(const IkTarget& target, const Eigen::VectorXd& x0) 
       local.tip = candidate.tip;
     }
     candidate = finish(target, local, candidate);
-    const bool on_target = candidate.position_error_mm <= options_.position_tolerance_mm &&
+    if (trace_) {
+      std::fprintf(stderr,
+                   "ik start %d: model error %.3g mm, on target %d, stationary %d, feasible %d "
+                   "(%s), command error %.3g mm\n",
+                   s, local.position_error, local.on_target, local.stationary, feasible,
+                   candidate.report.violation.c_str(), candidate.position_error_mm);
+    }
+    const bool on_target = candidate.position_error_mm <= std::max(options_.position_tolerance_mm,
+                                                                   options_.command_tolerance_mm) &&
                            candidate.direction_error_rad <= options_.direction_tolerance_rad;
+    if (feasible && local.on_target && !on_target) {
+      char text[160];
+      std::snprintf(
+          text, sizeof text,
+          "on target in the model, but the command as rounded for the board lands %.3f mm away",
+          candidate.position_error_mm);
+      last_failure = text;
+    }
     if (feasible && on_target) {
       candidate.status = IkStatus::kOk;
       candidate.warm = s < 0;
@@ -382,7 +407,7 @@ IkResult IkSolver::solveFrom(const IkTarget& target, const Eigen::VectorXd& x0) 
         nearest = local;
         nearest_result = candidate;
       }
-    } else if (feasible && last_failure.empty()) {
+    } else if (feasible && !local.on_target && last_failure.empty()) {
       last_failure = "did not converge";
     }
   }

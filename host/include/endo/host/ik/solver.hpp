@@ -53,7 +53,10 @@ struct IkTarget {
 /// Tolerances, goal and effort.
 struct IkOptions {
   SecondaryGoal goal = SecondaryGoal::kClosest;
-  double position_tolerance_mm = 1e-3;    ///< |tip - target| for success
+  double position_tolerance_mm = 1e-3;  ///< |tip - target| the iteration converges to
+  /// |tip - target| of the command as the board makes it (rounded angles and servo pulses)
+  /// for success: the servos' resolution limits what any command can do (docs/ik.md).
+  double command_tolerance_mm = 0.05;
   double direction_tolerance_rad = 1e-3;  ///< angle between tip axis and target direction
   double direction_weight_mm = 50;        ///< mm of position error worth 1 rad of direction
   int max_iterations = 60;                ///< per start
@@ -136,6 +139,10 @@ class IkSolver {
   TipModel& model() { return *model_; }
   /// Options in use.
   const IkOptions& options() const { return options_; }
+  /// The command space's hooks (to build a variant of this solver).
+  const CommandSpace& space() const { return space_; }
+  /// Hands the model over (the solver is unusable afterwards).
+  std::unique_ptr<TipModel> releaseModel() { return std::move(model_); }
 
  private:
   struct Local;
@@ -149,6 +156,7 @@ class IkSolver {
   Eigen::VectorXd lower_, upper_;
   bool warm_valid_ = false;
   Eigen::VectorXd warm_;
+  bool trace_ = false;  // ENDO_IK_TRACE set: one line per iteration on stderr
 };
 
 /**
