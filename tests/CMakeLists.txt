@@ -20,6 +20,12 @@ endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
 endo_test_folder(calibration endo_host)
 endo_test_folder(ik endo_host)
+# The IK success counts over thousands of targets (minutes): CTest label `slow`, outside the
+# default suite (scripts/test.sh runs -LE slow); run with `ctest --test-dir build -L slow`.
+file(GLOB ik_slow_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ik_slow/*.cpp)
+add_executable(test_ik_slow ${ik_slow_sources})
+target_link_libraries(test_ik_slow PRIVATE endo_host GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_ik_slow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 3600)
 # nlohmann-json is not part of endo_host's interface: the telemetry test parses JSON itself.
 find_package(nlohmann_json 3 REQUIRED)
 endo_test_folder(twin twin_core nlohmann_json::nlohmann_json)
