@@ -6,8 +6,18 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Qhull REQUIRED)  # reentrant libqhull_r: the workspace's convex hull
 
+# The robot description and the kinematics on their own: all the digital twin needs (no
+# cairo, hull or mechanics). endo_host includes them.
+set(ENDO_DESCRIPTION_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/robot_description.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/kinematics.cpp)
+add_library(endo_description STATIC ${ENDO_DESCRIPTION_SOURCES})
+target_include_directories(endo_description PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(endo_description PUBLIC endo_core Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
+target_compile_definitions(endo_description PRIVATE ENDO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 file(GLOB_RECURSE ENDO_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM ENDO_HOST_SOURCES ${ENDO_DESCRIPTION_SOURCES})
 add_library(endo_host STATIC ${ENDO_HOST_SOURCES})
 target_include_directories(endo_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(endo_host PUBLIC endo_core Eigen3::Eigen PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus Qhull::qhull_r)
+target_link_libraries(endo_host PUBLIC endo_description endo_core Eigen3::Eigen PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus Qhull::qhull_r)
 target_compile_definitions(endo_host PRIVATE ENDO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,6 +13,8 @@
 #define ENDO_CONTINUUM_H
 
 #include "endo/core/actuation.h"
+#include "endo/core/angles.h"
+#include "endo/core/base_plane.h"
 #include "endo/core/calibration.h"
 #include "endo/core/controller.h"
 #include "endo/core/mapping.h"

@@ -20,7 +20,8 @@ endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
 # nlohmann-json is not part of endo_host's interface: the telemetry test parses JSON itself.
 find_package(nlohmann_json 3 REQUIRED)
-endo_test_folder(twin twin_core nlohmann_json::nlohmann_json)
+# test_device_workspace drives the host's device workspace against the twin: endo_host too.
+endo_test_folder(twin twin_core endo_host nlohmann_json::nlohmann_json)
 # Firmware sources on the host with fake Arduino headers (target defined in firmware/).
 if(TARGET endo_core AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)
   endo_test_folder(firmware endo_firmware_host)
@@ -82,7 +83,7 @@ endo_cli_test(firmware_config_missing FAIL ARGS firmware-config /nonexistent.tom
 add_test(NAME lint COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(lint PROPERTIES LABELS lint TIMEOUT 900)
 endo_cli_test(workspace ARGS workspace --out ${CMAKE_CURRENT_BINARY_DIR}/cli_workspace
-  MATCH "reached +1544.*skipped below base +184.*figure .*workspace.png")
+  MATCH "reached +1568.*skipped below base +160.*figure .*workspace.png")
 endo_cli_test(workspace_bad_density FAIL ARGS workspace --directions 0 MATCH "directions")
 
 # CLI conventions (tools/endo/exit_codes.hpp, common.hpp): one exit-code table, CLI11's parse

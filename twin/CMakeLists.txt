@@ -26,12 +26,14 @@ list(REMOVE_ITEM TWIN_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/pca9685.cpp
 add_library(twin_core STATIC ${TWIN_CORE_SOURCES})
 target_include_directories(twin_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIR})
-target_link_libraries(twin_core PUBLIC twin_model endo_host ${SIMAVR_LIBRARY} elf Threads::Threads)
+# The twin needs the robot description and the kinematics (telemetry's tip), not all of
+# endo_host (cairo, hull, mechanics).
+target_link_libraries(twin_core PUBLIC twin_model endo_description ${SIMAVR_LIBRARY} elf Threads::Threads)
 
 add_executable(endo-twin src/main.cpp)
 target_link_libraries(endo-twin PRIVATE twin_core CLI11::CLI11)
 add_executable(endo-twin-bench src/bench_main.cpp)
-target_link_libraries(endo-twin-bench PRIVATE twin_core CLI11::CLI11)
+target_link_libraries(endo-twin-bench PRIVATE twin_core endo_host CLI11::CLI11)  # serial client
 set_target_properties(endo-twin endo-twin-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # Test sketches: each twin/test_sketches/NAME.ino becomes build/twin/sketches/NAME/NAME.elf.
@@ -63,12 +65,6 @@ if(TARGET test_twin)
   if(TARGET twin_sketches)
     add_dependencies(test_twin twin_sketches)
   endif()
-endif()
-
-# The robot description loader is being written on main; use it as soon as it is there.
-if(EXISTS ${PROJECT_SOURCE_DIR}/host/src/robot_description.cpp)
-  target_compile_definitions(endo-twin PRIVATE ENDO_TWIN_HAVE_DESCRIPTION=1)
-  target_compile_definitions(endo-twin-bench PRIVATE ENDO_TWIN_HAVE_DESCRIPTION=1)
 endif()
 
 # `endo send/run/connect` against endo-twin over a pty, exit codes included.

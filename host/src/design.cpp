@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "endo/core/actuation.h"
+#include "endo/core/angles.h"
 #include "endo/core/mapping.h"
 #include "endo/core/pulley.h"
 #include "endo/host/workspace.hpp"
@@ -10,19 +11,23 @@
 namespace endo::host {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
-void accumulate(const RobotConfig& robot, Mapping mapping, const Pose& pose, std::vector<ServoUse>& use,
-                bool first) {
+// Folds one pose's servo angles into each segment's range. A clamped angle is a slack release
+// when the mapping asked for a negative pull (letting the tendon out past the servo's zero:
+// the tendon just goes slack, as the CC mapping's far side does) and a limit clamp when it
+// asked for a pull the servo cannot reach.
+void accumulate(const RobotConfig& robot, Mapping mapping, const Pose& pose,
+                std::vector<ServoUse>& use, bool first) {
   TendonPulls pulls{};
   tendonPulls(mapping, robot, pose, pulls);
   for (int i = 0; i < robot.segment_count; ++i) {
-    bool clamped = false;
+    bool clamped = false, slack = false;
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {
       const ServoConfig& servo = robot.segments[i].tendons[k].servo;
-      const double wanted = pullToServoAngle_deg(servo, pulls.pull_mm[i][k]);
-      float angle = static_cast<float>(wanted);
-      clamped |= clampServoAngle(servo, angle) != kWithinLimits;
+      float angle = static_cast<float>(pullToServoAngle_deg(servo, pulls.pull_mm[i][k]));
+      if (clampServoAngle(servo, angle) != kWithinLimits) {
+        (pulls.pull_mm[i][k] < 0 ? slack : clamped) = true;
+      }
       if (first && k == 0) {
         use[i].min_deg = use[i].max_deg = angle;
       }
@@ -30,6 +35,7 @@ void accumulate(const RobotConfig& robot, Mapping mapping, const Pose& pose, std
       use[i].max_deg = std::max<double>(use[i].max_deg, angle);
     }
     if (clamped) ++use[i].clamped_poses;
+    if (slack) ++use[i].slack_poses;
   }
 }
 }  // namespace
@@ -44,7 +50,7 @@ DesignReport computeDesign(const RobotDescription& robot) {
     SegmentDesign s;
     const SegmentConfig& seg = core.segments[i];
     s.length_mm = segmentLength_mm(seg);
-    s.max_bend_deg = seg.max_bend_rad * 180.0 / kPi;
+    s.max_bend_deg = seg.max_bend_rad * kDegPerRad;
     s.max_pull_mm = segmentMaxPull_mm(seg);
     cumulative += s.max_pull_mm;
     s.cumulative_pull_mm = cumulative;
@@ -60,7 +66,7 @@ DesignReport computeDesign(const RobotDescription& robot) {
   for (int step = 0; step < 72; ++step) {
     Pose pose = straightPose();
     for (int i = 0; i < core.segment_count; ++i) {
-      pose.theta1_rad[i] = static_cast<float>(step * 5.0 * kPi / 180.0);
+      pose.theta1_rad[i] = static_cast<float>(step * 5.0 * kRadPerDeg);
       pose.theta2_rad[i] = core.segments[i].max_bend_rad;
     }
     sweep.push_back(pose);

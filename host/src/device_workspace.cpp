@@ -13,7 +13,6 @@ namespace endo::host {
 
 namespace {
 
-constexpr double kDegPerRad = 57.29577951308232;
 constexpr long kMaxSequence = 65535;  // protocol: #0..#65535, #0 restarts the count
 
 std::string trimmed(const std::string& text) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "endo/core/angles.h"
 
 namespace endo::host {
 namespace {
@@ -329,7 +330,7 @@ class FigurePainter {
     for (size_t i : order) {
       const Vector2d q = to_px(fig_.points_mm[i]);
       setRgb(cr_, colourOf(i), 0.6);
-      cairo_arc(cr_, q.x(), q.y(), radius, 0, 2 * M_PI);
+      cairo_arc(cr_, q.x(), q.y(), radius, 0, 2 * kPi);
       cairo_fill(cr_);
     }
   }
@@ -423,7 +424,7 @@ class FigurePainter {
       const Vector2d o = px(0, 0);
       setRgb(cr_, kBase);
       cairo_set_line_width(cr_, 2.0 * m_.f);
-      cairo_arc(cr_, o.x(), o.y(), 6 * m_.f, 0, 2 * M_PI);
+      cairo_arc(cr_, o.x(), o.y(), 6 * m_.f, 0, 2 * kPi);
       cairo_stroke(cr_);
       drawText(cr_, "view from +Z onto the base plane", a.x + a.width - 8 * m_.f,
                a.y + a.height - 8 * m_.f, 13 * m_.f, 1, 1, false, 0, kBase);
@@ -450,12 +451,24 @@ class FigurePainter {
     }
     drawText(cr_, v.h_name, a.x + a.width / 2, a.y + a.height + 34 * m_.f, 17 * m_.f, 0.5, 0);
     drawText(cr_, v.v_name, a.x - 62 * m_.f, a.y + a.height / 2, 17 * m_.f, 0.5, 0, false,
-             -M_PI / 2);
+             -kPi / 2);
     drawText(cr_, v.title, a.x, a.y - 10 * m_.f, 20 * m_.f, 0, 1, true);
   }
 
-  void drawIso(const PixelRect& cell, const PixelRect& area) {
-    IsoView iv;
+  // The ISO panel's projection: scale and centre that fit the data box, the base disc and
+  // the axes, with the axis length, disc radius and tick step they are drawn with.
+  struct IsoLayout : IsoView {
+    double axis_len = 1;
+    double disc_r = 1;
+    double step = 1;
+  };
+
+  static Vector3d onDisc(double r, double a) {
+    return Vector3d(r * std::cos(a), r * std::sin(a), 0);
+  }
+
+  IsoLayout fitIso(const PixelRect& area) const {
+    IsoLayout iv;
     iv.area = area;
     // Axes run from the origin to beyond the data, the same length for all three. The outline
     // of a dome of radius R is a circle of radius R on screen, while an axis is foreshortened
@@ -467,9 +480,7 @@ class FigurePainter {
         if (p.allFinite()) reach = std::max(reach, p.norm());
       }
     }
-    const double axis_len = 1.3 * reach;
-    const std::array<Vector3d, 3> tips{Vector3d(axis_len, 0, 0), Vector3d(0, axis_len, 0),
-                                       Vector3d(0, 0, axis_len)};
+    iv.axis_len = 1.3 * reach;
     // The base plane z = 0 as a disc under the data, a little wider than its footprint: round
     // like the workspace, and narrower on screen than a square would be.
     double footprint = 1.0;
@@ -479,10 +490,7 @@ class FigurePainter {
         if (p.allFinite()) footprint = std::max(footprint, p.head<2>().norm());
       }
     }
-    const double disc_r = 1.06 * footprint;
-    const auto on_disc = [](double r, double a) {
-      return Vector3d(r * std::cos(a), r * std::sin(a), 0);
-    };
+    iv.disc_r = 1.06 * footprint;
     // Fit everything projected: corners of the data box, the base square and the axis tips.
     Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
     auto grow = [&](const Vector3d& p) {
@@ -495,24 +503,25 @@ class FigurePainter {
                     c & 2 ? bounds_.hi.y() : bounds_.lo.y(),
                     c & 4 ? bounds_.hi.z() : bounds_.lo.z()));
     }
-    for (const Vector3d& t : tips) grow(t);
-    for (int k = 0; k < 72; ++k) grow(on_disc(disc_r, k * M_PI / 36));
+    for (int k = 0; k < 3; ++k) grow(iv.axis_len * Vector3d::Unit(k));
+    for (int k = 0; k < 72; ++k) grow(onDisc(iv.disc_r, k * kPi / 36));
     const double margin = 30 * m_.f;
     iv.px_per_mm = std::min((iv.area.width - 2 * margin) / std::max(hi.x() - lo.x(), 1e-9),
                             (iv.area.height - 2 * margin) / std::max(hi.y() - lo.y(), 1e-9));
     iv.centre = 0.5 * (lo + hi);
-    const auto to_px = [&iv](const Vector3d& p) { return iv.toPx(p); };
     // Ticks about 60 px apart along the foreshortened axes (sqrt(2/3) of their length).
-    const double step = niceStep(60 * m_.f / (iv.px_per_mm * std::sqrt(2.0 / 3.0)));
+    iv.step = niceStep(60 * m_.f / (iv.px_per_mm * std::sqrt(2.0 / 3.0)));
 
-    cairo_save(cr_);
-    cairo_rectangle(cr_, cell.x, cell.y + m_.panel_title(), cell.width,
-                    cell.height - m_.panel_title());
-    cairo_clip(cr_);
-    // Disc with rings every tick step and spokes every 30 degrees, like a polar grid.
+    return iv;
+  }
+
+  // The base plane z = 0 as a disc with rings every tick step and spokes every 30 degrees.
+  void drawIsoBase(const IsoLayout& iv) {
+    const auto to_px = [&iv](const Vector3d& p) { return iv.toPx(p); };
+    const double disc_r = iv.disc_r, step = iv.step;
     const auto disc_path = [&](double r) {
       for (int k = 0; k <= 144; ++k) {
-        const Vector2d q = to_px(on_disc(r, k * M_PI / 72));
+        const Vector2d q = to_px(onDisc(r, k * kPi / 72));
         k == 0 ? cairo_move_to(cr_, q.x(), q.y()) : cairo_line_to(cr_, q.x(), q.y());
       }
       cairo_close_path(cr_);
@@ -530,24 +539,26 @@ class FigurePainter {
       cairo_stroke(cr_);
     }
     for (int k = 0; k < 12; ++k) {
-      const Vector2d q = to_px(on_disc(disc_r, k * M_PI / 6));
+      const Vector2d q = to_px(onDisc(disc_r, k * kPi / 6));
       line(cr_, to_px(Vector3d::Zero()).x(), to_px(Vector3d::Zero()).y(), q.x(), q.y());
     }
     {
       // Label under the disc's front edge (the point nearest the viewer), between X and Y.
-      const Vector2d front = to_px(on_disc(disc_r, M_PI / 4));
+      const Vector2d front = to_px(onDisc(disc_r, kPi / 4));
       drawText(cr_, "base plane z = 0", front.x(), front.y() + 6 * m_.f, 14 * m_.f, 0.5, 0, false,
                0, kBase);
     }
+  }
 
-    drawPoints(to_px, isoNearness);
-
-    // Axes from the origin with arrow heads, tick marks and labels.
+  // Axes from the origin with arrow heads, tick marks and labels.
+  void drawIsoAxes(const IsoLayout& iv) {
+    const auto to_px = [&iv](const Vector3d& p) { return iv.toPx(p); };
+    const double axis_len = iv.axis_len, step = iv.step;
     const Vector2d o = to_px(Vector3d::Zero());
     const std::array<const char*, 3> names{"X", "Y", "Z"};
     const double label_px = 13 * m_.f;
     for (int k = 0; k < 3; ++k) {
-      const Vector2d t = to_px(tips[static_cast<size_t>(k)]);
+      const Vector2d t = to_px(axis_len * Vector3d::Unit(k));
       setRgb(cr_, kAxisInk);
       cairo_set_line_width(cr_, 1.6 * m_.f);
       line(cr_, o.x(), o.y(), t.x(), t.y());
@@ -578,6 +589,18 @@ class FigurePainter {
                  k == 2 ? 0.5 : 0.0);
       }
     }
+  }
+
+  void drawIso(const PixelRect& cell, const PixelRect& area) {
+    const IsoLayout iv = fitIso(area);
+    const auto to_px = [&iv](const Vector3d& p) { return iv.toPx(p); };
+    cairo_save(cr_);
+    cairo_rectangle(cr_, cell.x, cell.y + m_.panel_title(), cell.width,
+                    cell.height - m_.panel_title());
+    cairo_clip(cr_);
+    drawIsoBase(iv);
+    drawPoints(to_px, isoNearness);
+    drawIsoAxes(iv);
     drawOverlays(to_px);
     cairo_restore(cr_);
     drawText(cr_, "(d) ISO view", cell.x + m_.margin_left(), cell.y + m_.panel_title() - 10 * m_.f,
@@ -608,7 +631,7 @@ class FigurePainter {
       if (e.overlay == nullptr) {
         for (int k = 0; k < 3; ++k) {
           setRgb(cr_, has_values_ ? viridis(0.2 + 0.3 * k) : kPlainPoint, 0.8);
-          cairo_arc(cr_, x + sample * (0.2 + 0.3 * k), y, 3 * m_.f, 0, 2 * M_PI);
+          cairo_arc(cr_, x + sample * (0.2 + 0.3 * k), y, 3 * m_.f, 0, 2 * kPi);
           cairo_fill(cr_);
         }
       } else {

@@ -23,8 +23,6 @@ namespace endo::host {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 // A tendon's radial offset: above zero, and at most what the core's integer mappings hold.
 constexpr double kMinOffset_mm = 0.01;
 const double kMaxOffset_mm = static_cast<double>(kMaxTendonOffset_mm);
@@ -502,7 +500,7 @@ void readSegmentServos(TableReader& seg, const ServoDefaults& servo,
                         "max_angle_deg", "zero_deg", "direction", "speed_deg_per_s"});
   for (int k = 0; k < n; ++k) {
     TendonConfig& tendon = core.tendons[k];
-    tendon.angle_rad = static_cast<float>(angles_deg[k] * kDegToRad);
+    tendon.angle_rad = static_cast<float>(angles_deg[k] * kRadPerDeg);
     tendon.offset_mm = static_cast<float>(offsets_mm[k]);
     const long ch =
         seg.checkInteger("channels[" + std::to_string(k) + "]", *channels->get(k), 0, 15);
@@ -538,7 +536,7 @@ std::optional<double> readSegment(TableReader seg, const Inherited& inherited,
   readSegmentTendons(seg, inherited, physics.disc_diameter_mm, angles_deg, offsets_mm);
 
   const double max_bend_deg = seg.number("max_bend_deg", 1, 360, std::nullopt);
-  core.max_bend_rad = static_cast<float>(max_bend_deg * kDegToRad);
+  core.max_bend_rad = static_cast<float>(max_bend_deg * kRadPerDeg);
   if (core.max_bend_rad > kMaxBend_rad) {
     // The core's mappings (and so the board) take a bend up to a half turn; past it the
     // paper's boundary pull is undefined and eq. (1) would give a zero pulley radius.
@@ -580,7 +578,7 @@ void readSegments(TableReader& top, const Inherited& inherited, RobotDescription
   }
 
   // Pulley radii: given, or eq. (1) R_i psi_max = sum_{j<=i} S_j,max.
-  const float psi_max_rad = static_cast<float>(d.servo_psi_max_deg * kDegToRad);
+  const float psi_max_rad = static_cast<float>(d.servo_psi_max_deg * kRadPerDeg);
   for (int i = 0; i < d.core.segment_count; ++i) {
     const float radius = given_radius[i]
                              ? static_cast<float>(*given_radius[i])

@@ -5,16 +5,15 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "endo/core/angles.h"
+#include "endo/core/base_plane.h"
 #include "endo/host/hull.hpp"
 #include "endo/host/kinematics.hpp"
 #include "endo/host/mechanics/pcc.hpp"
 
 namespace endo::host {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
-}  // namespace
+namespace {}  // namespace
 
 long explorationSize(const RobotConfig& robot, const ExplorationOptions& options) {
   long n = 1;
@@ -60,13 +59,13 @@ WorkspaceSample evaluatePose(const RobotDescription& robot, const Pose& pose,
   const Frame cc_tip = tipFrame(core, pose);
   sample.cc_tip_mm = cc_tip.translation();
   // The protocol's restriction applies to the commanded configuration: a motion whose
-  // commanded spine crosses the base plane is never sent.
-  double min_z = 0;
-  for (const Eigen::Vector3d& p : backbonePolyline(core, pose, options.backbone_samples)) {
-    min_z = std::min(min_z, p.z());
-  }
-  sample.min_z_mm = min_z;
-  sample.below_base = min_z < -1e-9;
+  // commanded spine crosses the base plane is never sent. The rule is the core's, the same
+  // the WorkspaceExploration sketch runs on the board.
+  float length_mm[kMaxSegments];
+  for (int i = 0; i < core.segment_count; ++i) length_mm[i] = segmentLength_mm(core.segments[i]);
+  float lowest_z_mm = 0;
+  sample.below_base = crossesBasePlane(core.segment_count, length_mm, pose, &lowest_z_mm);
+  sample.min_z_mm = lowest_z_mm;
   TendonPulls pulls{};
   tendonPulls(options.mapping, core, pose, pulls);
   pullsToServoTargets(core, pulls, sample.servos);
@@ -153,7 +152,7 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
     out.precision(3);
     out << s.index;
     for (int i = 0; i < robot.segment_count; ++i) {
-      out << "," << s.pose.theta1_rad[i] * kRadToDeg << "," << s.pose.theta2_rad[i] * kRadToDeg;
+      out << "," << s.pose.theta1_rad[i] * kDegPerRad << "," << s.pose.theta2_rad[i] * kDegPerRad;
     }
     out << "," << s.tip_mm.x() << "," << s.tip_mm.y() << "," << s.tip_mm.z();
     out.precision(5);

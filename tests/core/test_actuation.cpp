@@ -148,7 +148,9 @@ TEST(BoardServo, TheLineFromItsCalibrationIsTheFloatOne) {
 TEST(BoardConfig, TheRobotInTheBoardsUnits) {
   RobotConfig robot = test::endoLikeRobot();
   BoardConfig board;
-  // The test robot's gripper has a channel and nothing else: no pulses, no range.
+  // A gripper with a channel and nothing else (no pulses, no range) is refused.
+  robot.gripper = GripperConfig{};
+  robot.gripper.channel = 12;
   EXPECT_EQ(boardConfig(robot, board), MappingStatus::kBadGeometry);
   robot.gripper.min_pulse_us = 586;
   robot.gripper.max_pulse_us = 2441;

@@ -61,18 +61,38 @@ TEST(Workspace, NothingBelowTheBasePlaneIsKept) {
   EXPECT_EQ(counted.skipped_below_base, stats.skipped_below_base);
   EXPECT_GT(stats.skipped_below_base, 0);  // 3 x 90 deg the same way curls below the base
   EXPECT_GT(stats.reached, 1000);
+  // The rule's tolerance: 1e-5 of the spine (base_plane.h), for float rounding of the pose.
+  const double tolerance_mm = 1.5e-3;
   for (const WorkspaceSample& s : kept) {
     ASSERT_FALSE(s.below_base);
-    ASSERT_GE(s.min_z_mm, -1e-9);
+    ASSERT_GE(s.min_z_mm, -tolerance_mm);
     for (const Eigen::Vector3d& p : backbonePolyline(endo().core, s.pose, 16))
-      ASSERT_GE(p.z(), -1e-9);
+      ASSERT_GE(p.z(), -tolerance_mm);
     ASSERT_LE(s.tip_mm.norm(), 150.0 + 1e-9);
   }
+  // The core's float rule agrees with the host's double backbone on every motion, kept or not.
+  for (long i = 0; i < 1728; ++i) {
+    const Pose pose = explorationPose(endo().core, options, i);
+    double lowest = 0;
+    for (const Eigen::Vector3d& p : backbonePolyline(endo().core, pose, 16)) {
+      lowest = std::min(lowest, p.z());
+    }
+    const WorkspaceSample sample = evaluatePose(endo(), pose, options, nullptr);
+    ASSERT_NEAR(sample.min_z_mm, lowest, 1e-4) << "motion " << i;
+    ASSERT_EQ(sample.below_base, lowest < -tolerance_mm) << "motion " << i;
+  }
+  // Three 60 deg bends towards 0 deg (motion 157 = 1 * 144 + 1 * 12 + 1) end on z = 0: they
+  // touch the base and are kept (float rounding alone put them 2-8e-6 mm below it).
+  const Pose touching = explorationPose(endo().core, options, 157);
+  EXPECT_NEAR(touching.theta2_rad[2], 60 * kPi / 180, 1e-6);
+  const WorkspaceSample touch = evaluatePose(endo(), touching, options, nullptr);
+  EXPECT_FALSE(touch.below_base);
+  EXPECT_NEAR(touch.tip_mm.z(), 0.0, 1e-4);
   // Hemispherical: symmetric in +-X and +-Y, above the base, within the spine's length.
   EXPECT_NEAR(stats.max_mm.x(), -stats.min_mm.x(), 1e-4);  // poses are float
   EXPECT_NEAR(stats.max_mm.y(), -stats.min_mm.y(), 1e-4);
   EXPECT_NEAR(stats.max_mm.x(), stats.max_mm.y(), 1e-4);
-  EXPECT_GE(stats.min_mm.z(), 0.0);
+  EXPECT_GE(stats.min_mm.z(), -tolerance_mm);  // touching motions end on z = 0
   EXPECT_LE(stats.max_reach_mm, 150.0);
   EXPECT_GT(stats.max_radial_mm, 75.0);
 }
@@ -133,6 +153,14 @@ TEST(Design, PulleysBomAndServoRanges) {
   EXPECT_EQ(report.segments[0].paper.clamped_poses, 0);
   EXPECT_GT(report.segments[2].paper.clamped_poses, 0);
   EXPECT_NEAR(report.segments[0].paper.min_deg, 0.0, 1e-6);
+  // The paper's mapping only pulls: nothing is released past a servo's zero.
+  for (const SegmentDesign& s : report.segments) EXPECT_EQ(s.paper.slack_poses, 0);
+  // The CC mapping lets the far-side tendons out: at the servo's zero they go slack. That is
+  // counted as slack, not as a limit clamp (it used to be "1800 of 1801 clamped").
+  for (const SegmentDesign& s : report.segments) {
+    EXPECT_GT(s.cc.slack_poses, report.sweep_poses / 2);
+    EXPECT_LT(s.cc.clamped_poses, s.cc.slack_poses);
+  }
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ link=$dir/tty
 fails=0
 trap 'kill $twin_pid 2>/dev/null; wait $twin_pid 2>/dev/null; rm -rf "$dir"' EXIT
 
-"$twin" "$elf" --builtin-robot --pty-link "$link" --reset-on-connect --speed 4 2>"$dir/twin.err" &
+"$twin" "$elf" --builtin-robot --pty-link "$link" --reset-on-connect --time-scale 4 2>"$dir/twin.err" &
 twin_pid=$!
 for _ in $(seq 100); do [ -e "$link" ] && break; sleep 0.05; done
 [ -e "$link" ] || { echo "endo-twin did not create $link"; cat "$dir/twin.err"; exit 1; }

@@ -16,7 +16,7 @@ std::string probeElf() { return std::string(ENDO_TWIN_SKETCH_DIR) + "/twin_probe
 TwinOptions probeOptions() {
   TwinOptions o;
   o.firmware_elf = probeElf();
-  return o;  // default robot: 13 servos, 500-2500 us, PCA9685 at 0x40, 25 MHz
+  return o;  // default robot: kEndoRobot, 13 servos, 586-2441 us, PCA9685 at 0x40, 25 MHz
 }
 
 // Sends one line and runs until a full reply line arrives; returns it without "\r\n".

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "endo/core/angles.h"
 #include "endo/host/device_workspace.hpp"
 #include "endo/host/workspace.hpp"
 #include "workspace_figure.hpp"
@@ -133,7 +134,7 @@ void runWorkspace(const WorkspaceArgs& args) {
   std::printf("  max radial reach      %8.1f mm\n", stats.max_radial_mm);
   std::printf("  convex hull volume    %8.1f cm^3 (hemisphere of the spine's length: %.1f cm^3)\n",
               stats.hull_volume_mm3 / 1000.0,
-              2.0 / 3.0 * 3.14159265358979 * std::pow(stats.spine_length_mm, 3) / 1000.0);
+              2.0 / 3.0 * kPi * std::pow(stats.spine_length_mm, 3) / 1000.0);
   if (options.model != host::ShapeModel::kConstantCurvature) {
     std::printf("  tip vs commanded (cc) %8.1f mm mean, %.1f mm max\n",
                 stats.mean_deviation_from_cc_mm, stats.max_deviation_from_cc_mm);

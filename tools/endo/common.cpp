@@ -5,13 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "endo/core/angles.h"
 #include "endo/host/design.hpp"
 
 namespace endo::tool {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 CLI::Option* addRobotOption(CLI::App* cmd, std::string& path) {
   return cmd
@@ -65,7 +62,7 @@ Pose poseFromAngles(const host::RobotDescription& robot, const std::vector<doubl
                      " segments: give --theta1 and --theta2 with one value each (got " +
                      std::to_string(theta1.size()) + " and " + std::to_string(theta2.size()) + ")");
   }
-  const double scale = radians ? 1.0 : kPi / 180.0;
+  const double scale = radians ? 1.0 : kRadPerDeg;
   Pose pose = straightPose();
   for (size_t i = 0; i < n; ++i) {
     pose.theta1_rad[i] = static_cast<float>(theta1[i] * scale);
@@ -94,8 +91,10 @@ void printDesign(const host::RobotDescription& robot, bool json) {
                                {"tendon_rest_length_mm", s.tendon_rest_length_mm},
                                {"paper_servo_deg", {s.paper.min_deg, s.paper.max_deg}},
                                {"paper_clamped_poses", s.paper.clamped_poses},
+                               {"paper_slack_poses", s.paper.slack_poses},
                                {"cc_servo_deg", {s.cc.min_deg, s.cc.max_deg}},
-                               {"cc_clamped_poses", s.cc.clamped_poses}});
+                               {"cc_clamped_poses", s.cc.clamped_poses},
+                               {"cc_slack_poses", s.cc.slack_poses}});
     }
     for (const host::BomItem& item : robot.bom) {
       j["bom"].push_back({{"part", item.part}, {"quantity", item.quantity}, {"cost", item.cost}});
@@ -121,14 +120,18 @@ void printDesign(const host::RobotDescription& robot, bool json) {
   }
   std::printf(
       "\nServo angles used (%d sweep poses: all segments at max bend in 72 directions, the\n"
-      "1728-motion exploration grid, and straight); clamped = poses where a servo hit a limit\n",
+      "1728-motion exploration grid, and straight). clamped = poses where a servo could not\n"
+      "make the pull asked of it (a limit); slack = poses where a tendon release stopped at the\n"
+      "servo's zero and the tendon went slack instead (the far side of a CC bend)\n",
       report.sweep_poses);
-  std::printf("  seg  paper mapping               constant-curvature mapping\n");
+  std::printf("  seg  paper mapping                           constant-curvature mapping\n");
   for (size_t i = 0; i < report.segments.size(); ++i) {
     const host::SegmentDesign& s = report.segments[i];
-    std::printf("  %3zu  %6.1f .. %6.1f deg  %4d clamped   %6.1f .. %6.1f deg  %4d clamped\n", i,
-                s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.cc.min_deg, s.cc.max_deg,
-                s.cc.clamped_poses);
+    std::printf(
+        "  %3zu  %6.1f .. %6.1f deg %4d clamped %4d slack   %6.1f .. %6.1f deg %4d clamped %4d "
+        "slack\n",
+        i, s.paper.min_deg, s.paper.max_deg, s.paper.clamped_poses, s.paper.slack_poses,
+        s.cc.min_deg, s.cc.max_deg, s.cc.clamped_poses, s.cc.slack_poses);
   }
   std::printf("\nBill of materials (paper, Table I)\n");
   for (const host::BomItem& item : robot.bom) {

@@ -13,11 +13,9 @@
 #include <cstdio>
 #include <vector>
 
+#include "endo/host/robot_description.hpp"
 #include "endo/host/serial_port.hpp"
 #include "endo/twin/twin.hpp"
-#ifdef ENDO_TWIN_HAVE_DESCRIPTION
-#include "endo/host/robot_description.hpp"
-#endif
 
 namespace {
 
@@ -89,14 +87,12 @@ static int run(int argc, char** argv) {
   app.add_option("--robot", robot_path, "robot description");
   app.add_flag("--builtin-robot", builtin, "13 default servos instead of a description");
   CLI11_PARSE(app, argc, argv);
-#ifdef ENDO_TWIN_HAVE_DESCRIPTION
   if (!builtin) {
     opt.robot = endo::host::loadRobotDescription(robot_path.empty() ? endo::host::defaultRobotPath()
                                                                     : robot_path)
                     .core;
     opt.have_robot = true;
   }
-#endif
   endo::twin::Twin twin(opt);
   if (!twin.runUntilOutput(boot_text, boot_s * 1e6)) {
     std::fprintf(stderr, "endo-twin-bench: no '%s' within %.1f s of boot\n", boot_text.c_str(),

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "endo/core/pulley.h"
+#include "endo/firmware/default_robot.h"
 
 extern "C" {
 #include <simavr/avr_eeprom.h>
@@ -77,40 +77,10 @@ struct TwinHooks {
 };
 
 RobotConfig defaultTwinRobot() {
-  RobotConfig robot{};
-  robot.segment_count = 3;
-  for (uint8_t i = 0; i < 3; ++i) {
-    SegmentConfig& seg = robot.segments[i];
-    seg.disc_count = 5;
-    seg.tendon_count = 4;
-    seg.gap_mm = 6.0f;
-    seg.disc_height_mm = 4.0f;
-    seg.max_bend_rad = static_cast<float>(M_PI / 2);
-    for (uint8_t k = 0; k < 4; ++k) {
-      TendonConfig& t = seg.tendons[k];
-      t.angle_rad = static_cast<float>(k * M_PI / 2);
-      t.offset_mm = 5.5f;
-      ServoConfig& s = t.servo;
-      s.channel = static_cast<uint8_t>(4 * i + k);
-      s.direction = 1;
-      s.min_pulse_us = 500;
-      s.max_pulse_us = 2500;
-      s.range_deg = 180;
-      s.zero_deg = 0;
-      s.min_angle_deg = 0;
-      s.max_angle_deg = 180;
-      s.speed_deg_per_s = 352.9f;
-    }
-  }
-  for (uint8_t i = 0; i < 3; ++i) {
-    const float r = pulleyRadius_mm(robot, i, static_cast<float>(M_PI));
-    for (uint8_t k = 0; k < 4; ++k) {
-      robot.segments[i].tendons[k].servo.pulley_radius_mm = r;
-    }
-  }
-  robot.pca9685 = {0x40, 25000000, 50.0f};
-  robot.gripper = {12, 500, 2500, 180.0f, 0.0f, 90.0f};
-  return robot;
+  // The firmware's own default robot, generated from robots/endo.toml: the twin without a
+  // robot file models the servos the firmware drives by default (on the host, ENDO_PROGMEM is
+  // empty and the constant is an ordinary one).
+  return kEndoRobot;
 }
 
 Twin::Twin(const TwinOptions& options) : options_(options) {

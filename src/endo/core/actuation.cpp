@@ -2,22 +2,19 @@
 
 #include <math.h>
 
+#include "angles.h"
 #include "fixed_point.h"
 #include "progmem.h"
 
 namespace endo {
 
-namespace {
-const float kDegPerRad = 57.2957795130823f;
-}
-
 float pullToServoAngle_deg(const ServoConfig& servo, float pull_mm) {
   return servo.zero_deg +
-         static_cast<float>(servo.direction) * (pull_mm / servo.pulley_radius_mm) * kDegPerRad;
+         static_cast<float>(servo.direction) * (pull_mm / servo.pulley_radius_mm) * kDegPerRadF;
 }
 
 float servoAngleToPull_mm(const ServoConfig& servo, float angle_deg) {
-  return static_cast<float>(servo.direction) * (angle_deg - servo.zero_deg) / kDegPerRad *
+  return static_cast<float>(servo.direction) * (angle_deg - servo.zero_deg) / kDegPerRadF *
          servo.pulley_radius_mm;
 }
 
@@ -183,7 +180,7 @@ bool boardServo(const ServoConfig& servo, BoardServo& out) {
       static_cast<float>(servo.max_pulse_us) - static_cast<float>(servo.min_pulse_us);
   const float us_per_deg = span_us / servo.range_deg;
   // pulse = min_pulse + (zero + direction * pull / radius * 180 / pi) * us_per_deg
-  const float q4_per_um = us_per_deg * kDegPerRad / (servo.pulley_radius_mm * 1000.0f) *
+  const float q4_per_um = us_per_deg * kDegPerRadF / (servo.pulley_radius_mm * 1000.0f) *
                           static_cast<float>(kPulseQ4PerUs);
   out.pulse_q4_per_um_q16 = roundToInt(q4_per_um * 65536.0f);
   // Rounded up, so a speed limit computed with it holds.

@@ -3,12 +3,12 @@
 #include <math.h>
 #include <string.h>
 
+#include "angles.h"
 #include "progmem.h"
 
 namespace endo {
 
 namespace {
-const float kTwoPi = 6.28318530717959f;
 // Largest theta2 a pose may ask before the per-segment check in binary angles (a bend past
 // pi is never valid; the check keeps the conversion to integers in range, NaN out).
 const float kMaxTheta2_rad = 3.1416f;
@@ -221,7 +221,7 @@ Status Controller::setPose(const FixedPose& pose, uint32_t now_ms) {
 Status Controller::setPose(const Pose& pose, uint32_t now_ms) {
   for (uint8_t i = 0; i < segment_count_; ++i) {
     // Float checks first: they keep the conversion in range and refuse NaN.
-    if (!within(pose.theta1_rad[i], -kTwoPi, kTwoPi) ||
+    if (!within(pose.theta1_rad[i], -kTwoPiF, kTwoPiF) ||
         !within(pose.theta2_rad[i], 0.0f, kMaxTheta2_rad)) {
       return Status::kOutOfRange;
     }

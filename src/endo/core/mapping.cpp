@@ -2,12 +2,12 @@
 
 #include <math.h>
 
+#include "angles.h"
 #include "progmem.h"
 
 namespace endo {
 
 namespace {
-const float kTwoPi = 6.28318530717959f;
 // pi / 2 * 65536: binary-angle units (65536 per turn) to radians * 2^14, as a Q16 factor.
 const int32_t kRadQ14PerBinaryQ16 = 102944;
 
@@ -38,13 +38,13 @@ const char* mappingName(Mapping mapping) { return mapping == Mapping::kPaper ? "
 float wrapAngle_rad(float angle_rad) {
   // One turn either side needs no fmodf (about a thousand cycles on the AVR).
   float a = angle_rad;
-  if (a < 0.0f) a += kTwoPi;
-  if (a >= kTwoPi) a -= kTwoPi;
-  if (a < 0.0f || a >= kTwoPi) {
-    a = fmodf(angle_rad, kTwoPi);
-    if (a < 0.0f) a += kTwoPi;
+  if (a < 0.0f) a += kTwoPiF;
+  if (a >= kTwoPiF) a -= kTwoPiF;
+  if (a < 0.0f || a >= kTwoPiF) {
+    a = fmodf(angle_rad, kTwoPiF);
+    if (a < 0.0f) a += kTwoPiF;
   }
-  if (a >= kTwoPi) a = 0.0f;  // rounding can land exactly on 2 pi
+  if (a >= kTwoPiF) a = 0.0f;  // rounding can land exactly on 2 pi
   return a;
 }
 

@@ -14,6 +14,8 @@
 
 #include <stdint.h>
 
+#include "angles.h"
+
 /// Largest number of segments a RobotConfig can hold (the host supports 1-6). The Uno's 2 KB
 /// of RAM only fits the default ENDO's 3 segments of 4 tendons; define both before including
 /// to build the firmware for a larger robot.
@@ -42,7 +44,7 @@ const uint8_t kMinTendons = 3;
 /// Largest tendon radial offset the integer mappings hold (TendonGeometry: uint16 micrometres).
 const float kMaxTendonOffset_mm = 65.535f;
 /// Largest max_bend_rad a segment may have: the mappings take bends up to a half turn.
-const float kMaxBend_rad = 3.14159265f;
+const float kMaxBend_rad = kPiF;
 /// Marks an unused channel (e.g. no gripper).
 const uint8_t kNoChannel = 0xFF;
 

@@ -1,11 +1,11 @@
 #include "endo_robot.h"
 
+#include "../core/angles.h"
 #include "../core/progmem.h"
 
 namespace endo {
 
 namespace {
-const float kRadPerDeg = 0.0174532925199433f;
 
 uint8_t pcaAddress(const BoardConfig* board_P) {
   uint8_t address;
@@ -31,15 +31,15 @@ bool EndoRobot::begin() {
 }
 
 Status EndoRobot::setSegment_deg(uint8_t segment, float theta1_deg, float theta2_deg) {
-  return controller_.setSegment(segment, theta1_deg * kRadPerDeg, theta2_deg * kRadPerDeg,
+  return controller_.setSegment(segment, theta1_deg * kRadPerDegF, theta2_deg * kRadPerDegF,
                                 millis());
 }
 
 Status EndoRobot::setPose_deg(const float* theta_deg) {
   Pose pose = straightPose();
   for (uint8_t i = 0; i < controller_.segmentCount(); ++i, theta_deg += 2) {
-    pose.theta1_rad[i] = theta_deg[0] * kRadPerDeg;
-    pose.theta2_rad[i] = theta_deg[1] * kRadPerDeg;
+    pose.theta1_rad[i] = theta_deg[0] * kRadPerDegF;
+    pose.theta2_rad[i] = theta_deg[1] * kRadPerDegF;
   }
   return controller_.setPose(pose, millis());
 }

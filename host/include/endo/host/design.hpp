@@ -15,20 +15,24 @@ namespace endo::host {
 struct ServoUse {
   double min_deg = 0;
   double max_deg = 0;
-  int clamped_poses = 0;  ///< sweep poses in which one of these servos hit a limit
+  /// Sweep poses in which one of these servos could not make the pull asked of it (a limit).
+  int clamped_poses = 0;
+  /// Sweep poses in which a tendon release was cut at a servo limit: the tendon goes slack
+  /// instead, which is how the CC mapping's far side works, not a limit problem.
+  int slack_poses = 0;
 };
 
 /// Build parameters of one segment.
 struct SegmentDesign {
-  double length_mm = 0;          ///< straight arc length (discs and gaps)
+  double length_mm = 0;  ///< straight arc length (discs and gaps)
   double max_bend_deg = 0;
-  double max_pull_mm = 0;        ///< S_max: paper's boundary pull at max bend
-  double cumulative_pull_mm = 0; ///< sum_{j<=i} S_j,max, the right side of eq. (1)
+  double max_pull_mm = 0;         ///< S_max: paper's boundary pull at max bend
+  double cumulative_pull_mm = 0;  ///< sum_{j<=i} S_j,max, the right side of eq. (1)
   double pulley_radius_mm = 0;
-  bool pulley_derived = true;    ///< from eq. (1) (else given in the file)
+  bool pulley_derived = true;        ///< from eq. (1) (else given in the file)
   double tendon_rest_length_mm = 0;  ///< base plate to the anchor disc, straight spine
-  ServoUse paper;                ///< servo angles the paper mapping uses
-  ServoUse cc;                   ///< servo angles the constant-curvature mapping uses
+  ServoUse paper;                    ///< servo angles the paper mapping uses
+  ServoUse cc;                       ///< servo angles the constant-curvature mapping uses
 };
 
 /// Everything `endo design` reports.

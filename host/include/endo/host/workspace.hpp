@@ -27,9 +27,9 @@ namespace endo::host {
 
 /// Which model predicts the spine's shape for a commanded configuration.
 enum class ShapeModel {
-  kConstantCurvature,            ///< one arc per segment (kinematics.hpp): the commanded shape
-  kPiecewiseConstantCurvature,   ///< one arc per disc gap, rigid discs (mechanics/pcc.hpp)
-  kCosserat                      ///< Cosserat rod driven by the servos' tendon displacements
+  kConstantCurvature,           ///< one arc per segment (kinematics.hpp): the commanded shape
+  kPiecewiseConstantCurvature,  ///< one arc per disc gap, rigid discs (mechanics/pcc.hpp)
+  kCosserat                     ///< Cosserat rod driven by the servos' tendon displacements
 };
 
 /// "cc", "pcc", "cosserat".
@@ -48,7 +48,6 @@ struct ExplorationOptions {
   int directions = 4;  ///< theta1 values per segment, evenly spaced from 0 (paper: 4)
   int bends = 3;       ///< theta2 values per segment, k/bends x max_bend, k = 1..bends (paper: 3)
   Mapping mapping = Mapping::kPaper;  ///< turns each pose into servo commands
-  int backbone_samples = 16;          ///< points per segment checked against the base plane
   ShapeModel model = ShapeModel::kConstantCurvature;
   /// Loads and tolerances for ShapeModel::kCosserat (gravity on by default). The workspace
   /// asks for 1e-6 N mm / 1e-6 mm residuals, far below anything measurable: the solver's
@@ -58,17 +57,17 @@ struct ExplorationOptions {
 
 /// One commanded motion and what the model predicts for it.
 struct WorkspaceSample {
-  int index = 0;          ///< position in the exploration sequence
+  int index = 0;  ///< position in the exploration sequence
   Pose pose{};
   Eigen::Vector3d tip_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d tip_axis = Eigen::Vector3d::UnitZ();  ///< tip's z-axis (pointing direction)
-  double min_z_mm = 0;    ///< lowest backbone point
-  bool below_base = false;
-  ServoTargets servos{};  ///< commands the mapping gives
+  double min_z_mm = 0;      ///< lowest backbone point (endo::lowestBackboneZ_mm, base_plane.h)
+  bool below_base = false;  ///< endo::crossesBasePlane: the commanded spine crosses z = 0
+  ServoTargets servos{};    ///< commands the mapping gives
   Eigen::Vector3d cc_tip_mm = Eigen::Vector3d::Zero();  ///< commanded (constant-curvature) tip
-  bool solved = true;     ///< false when the Cosserat solve failed (the sample is not kept)
+  bool solved = true;         ///< false when the Cosserat solve failed (the sample is not kept)
   std::string solve_message;  ///< the solver's message when it failed
-  int iterations = 0;     ///< Cosserat Newton iterations
+  int iterations = 0;         ///< Cosserat Newton iterations
 };
 
 /// Summary numbers of a workspace.
@@ -76,17 +75,17 @@ struct WorkspaceStats {
   int composed = 0;  ///< motions composed by the protocol
   int reached = 0;   ///< motions kept (spine above the base plane)
   int skipped_below_base = 0;
-  int clamped_motions = 0;  ///< kept motions in which a servo limit clamped a command
-  int failed_solves = 0;    ///< Cosserat solves that did not converge (not kept)
-  std::string first_failure;  ///< the solver's message for the first of them
+  int clamped_motions = 0;               ///< kept motions in which a servo limit clamped a command
+  int failed_solves = 0;                 ///< Cosserat solves that did not converge (not kept)
+  std::string first_failure;             ///< the solver's message for the first of them
   double mean_deviation_from_cc_mm = 0;  ///< mean |tip - commanded CC tip|
   double max_deviation_from_cc_mm = 0;
   Eigen::Vector3d min_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d max_mm = Eigen::Vector3d::Zero();
-  double max_reach_mm = 0;    ///< largest |tip|
-  double min_reach_mm = 0;    ///< smallest |tip|
-  double max_radial_mm = 0;   ///< largest distance from the Z axis
-  double hull_volume_mm3 = 0; ///< convex hull of the tips
+  double max_reach_mm = 0;     ///< largest |tip|
+  double min_reach_mm = 0;     ///< smallest |tip|
+  double max_radial_mm = 0;    ///< largest distance from the Z axis
+  double hull_volume_mm3 = 0;  ///< convex hull of the tips
   double spine_length_mm = 0;
 };
 

@@ -145,7 +145,8 @@ class Twin {
   uint64_t next_frame_ns_ = 0;
 };
 
-/// The fallback robot when no description is given: 13 MG996R-like servos on channels 0..12.
+/// The fallback robot when no description is given: the firmware's default ENDO (kEndoRobot in
+/// src/endo/firmware/default_robot.h, generated from robots/endo.toml), 13 servos on 0..12.
 RobotConfig defaultTwinRobot();
 
 }  // namespace endo::twin
