@@ -136,7 +136,7 @@ TEST_F(DeviceWorkspace, ReportedServosAreTheCoresTargetsForEveryMotion) {
     EXPECT_EQ(ws[r][0], row[0]);
     endo::Pose pose{};
     for (int i = 0; i < robot.segment_count; ++i) {
-      const std::string n = std::to_string(i + 1);
+      const std::string n = std::to_string(i);  // columns count segments from 0
       pose.theta1_rad[i] =
           static_cast<float>(std::stod(row[column(header, "theta1_" + n + "_deg")]) * M_PI / 180);
       pose.theta2_rad[i] =

@@ -76,7 +76,12 @@ TEST_F(TwinProbe, ChannelWriteMovesTheServoAtItsSpeed) {
   EXPECT_EQ(twin->pca().offCount(5), 300);
   EXPECT_EQ(twin->pca().onCount(5), 0);
   const double pulse_us = 300 * 122 / 25.0;
-  const double target = (pulse_us - 500) / 2000 * 180;  // 86.76 deg
+  // The default robot is kEndoRobot: channel 5 is segment 1's tendon 1, an MG996R at
+  // 586-2441 us over 180 deg.
+  const endo::ServoConfig servo = endo::twin::defaultTwinRobot().segments[1].tendons[1].servo;
+  ASSERT_EQ(servo.channel, 5);
+  const double target = (pulse_us - servo.min_pulse_us) /
+                        (servo.max_pulse_us - servo.min_pulse_us) * servo.range_deg;  // 85.19 deg
   const ServoSlot* s = twin->servoOnChannel(5);
   ASSERT_NE(s, nullptr);
   twin->runFor_us(50000);  // a frame or two: the servo has the pulse and is on its way
