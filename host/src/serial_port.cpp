@@ -1,4 +1,4 @@
-// termios serial client: see serial_port.hpp.
+// termios serial port (transport only): see serial_port.hpp.
 #include "endo/host/serial_port.hpp"
 
 #include <fcntl.h>
@@ -49,13 +49,6 @@ bool isDisconnect(int err) { return err == EIO || err == ENXIO || err == ENODEV 
 int remaining_ms(Clock::time_point deadline) {
   const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
   return left.count() > 0 ? static_cast<int>(left.count()) : 0;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
 }
 
 }  // namespace
@@ -234,55 +227,6 @@ std::string SerialPort::readSome(int timeout_ms) {
 void SerialPort::discardInput() {
   tcflush(fd_, TCIFLUSH);
   buffer_.clear();
-}
-
-ReplyLineKind classifyReplyLine(std::string_view line) {
-  const std::string_view s = trim(line);
-  auto word = [&](std::string_view w) {
-    return s.size() >= w.size() && s.compare(0, w.size(), w) == 0 &&
-           (s.size() == w.size() || s[w.size()] == ' ' || s[w.size()] == ':' ||
-            s[w.size()] == '\t');
-  };
-  if (word("ok")) return ReplyLineKind::kOk;
-  if (word("error")) return ReplyLineKind::kError;
-  if (s.rfind("info:", 0) == 0 || s.rfind("warning:", 0) == 0) return ReplyLineKind::kNotice;
-  return ReplyLineKind::kOther;
-}
-
-std::string Reply::errorReason() const {
-  if (ok) return "";
-  std::string_view s = trim(final_line);
-  s.remove_prefix(std::min<size_t>(5, s.size()));  // "error"
-  if (!s.empty() && s.front() == ':') s.remove_prefix(1);
-  return std::string(trim(s));
-}
-
-Reply transact(SerialPort& port, std::string_view line, int timeout_ms) {
-  port.writeLine(line, timeout_ms);
-  Reply reply;
-  for (;;) {
-    std::optional<std::string> got = port.readLine(timeout_ms);
-    if (!got) {
-      const bool partial = port.hasPartialLine();
-      throw SerialError(reply.lines.empty() && !partial ? SerialError::Kind::kSilent
-                                                        : SerialError::Kind::kTimeout,
-                        port.path() + ": no " +
-                            (reply.lines.empty() && !partial ? "reply" : "end of reply") + " to '" +
-                            std::string(line) + "' within " + std::to_string(timeout_ms) + " ms");
-    }
-    const ReplyLineKind kind = classifyReplyLine(*got);
-    if (kind == ReplyLineKind::kNotice) {
-      reply.notices.push_back(std::move(*got));
-      continue;
-    }
-    if (kind == ReplyLineKind::kOther) {
-      reply.lines.push_back(std::move(*got));
-      continue;
-    }
-    reply.ok = kind == ReplyLineKind::kOk;
-    reply.final_line = std::move(*got);
-    return reply;
-  }
 }
 
 }  // namespace endo::host

@@ -46,6 +46,9 @@ class ProtocolTest : public ::testing::Test {
 TEST_F(ProtocolTest, BannerWarnsAboutAnAbsentCalibration) {
   EXPECT_EQ(banner,
             "warning: calibration absent: using the robot file's defaults\r\n"
+            "info: endo-fw " ENDO_FIRMWARE_VERSION
+            " protocol 2 segments 3 servos 13 inflight 62 queue 0 options "
+            "strict,watchdog,eeprom,gripper\r\n"
             "info: endo-fw " ENDO_FIRMWARE_VERSION " ready, relaxed; type help\r\n");
 }
 
@@ -54,8 +57,9 @@ TEST_F(ProtocolTest, HelpAndVersion) {
   EXPECT_EQ(help.rfind("ok commands: help version pose segment servo pulse gripper", 0), 0u)
       << help;
   EXPECT_NE(help.find(" watchdog"), std::string::npos);
-  EXPECT_EQ(send("version"),
-            "ok endo-fw " ENDO_FIRMWARE_VERSION " protocol 1 segments 3 servos 13\r\n");
+  EXPECT_EQ(send("version"), "ok endo-fw " ENDO_FIRMWARE_VERSION
+                             " protocol 2 segments 3 servos 13 inflight 62 queue 0 options "
+                             "strict,watchdog,eeprom,gripper\r\n");
 }
 
 TEST_F(ProtocolTest, PoseMovesAndReadsBack) {
@@ -125,6 +129,9 @@ TEST_F(ProtocolTest, OverlongLinesAndLineEndings) {
   EXPECT_EQ(send(std::string(80, ' ')), "") << "80 blanks: a blank line within the limit";
   EXPECT_EQ(send("status", "\r\n").find("ok state="), 0u) << "CR LF answers once";
   EXPECT_EQ(send("", "\r\n"), "") << "blank lines are not answered";
+  EXPECT_EQ(send(" \t "), "") << "nor lines of spaces and tabs";
+  EXPECT_EQ(send(",,,"), "error: unknown command\r\n") << "commas are content";
+  EXPECT_EQ(send(" , "), "error: unknown command\r\n");
   EXPECT_EQ(send("version", "\r").find("ok endo-fw"), 0u);
 }
 
@@ -200,8 +207,12 @@ TEST_F(ProtocolTest, WatchdogSaysWhatItDid) {
   EXPECT_EQ(out.take(), "warning: watchdog: host silent for 200 ms, holding\r\n");
   EXPECT_EQ(controller.state(), MotionState::kHolding);
   EXPECT_TRUE(controller.watchdogTripped());
-  EXPECT_NE(send("status").find("watchdog=200,hold"), std::string::npos);
-  EXPECT_FALSE(controller.watchdogTripped()) << "any line feeds it again";
+  EXPECT_NE(send("status").find("watchdog=200,hold tripped"), std::string::npos)
+      << "status shows it, and does not feed it";
+  EXPECT_NE(send("status").find("watchdog=200,hold tripped"), std::string::npos);
+  EXPECT_EQ(send("speed"), "ok 60.0\r\n");
+  EXPECT_FALSE(controller.watchdogTripped()) << "any other line feeds it again";
+  EXPECT_EQ(send("status").find("tripped"), std::string::npos);
   send("watchdog 100 relax");
   wait(150);
   EXPECT_EQ(out.take(), "warning: watchdog: host silent for 100 ms, relaxed\r\n");
@@ -223,7 +234,10 @@ TEST_F(ProtocolTest, CalibrationProcedureSurvivesARestart) {
   Controller c2(&kEndoBoard, bus2, Mapping::kPaper);
   Protocol p2(c2, out2, &store, 0);
   p2.begin(0);
-  EXPECT_EQ(out2.take(), "info: endo-fw " ENDO_FIRMWARE_VERSION " ready, relaxed; type help\r\n");
+  const std::string banner2 = out2.take();
+  EXPECT_EQ(banner2.find("warning"), std::string::npos) << banner2;
+  EXPECT_NE(banner2.find("info: endo-fw " ENDO_FIRMWARE_VERSION " ready, relaxed; type help\r\n"),
+            std::string::npos);
   EXPECT_EQ(c2.calibration().zero_cdeg[6], 750);
   EXPECT_EQ(c2.calibration().direction[6], -1);
   EXPECT_EQ(bus2.prescales.back(), 126);
@@ -272,6 +286,127 @@ TEST(ProtocolBoot, PosesWorkAfterBootingWithAStoredCalibration) {
   protocol.handleLine("pose 0 10 0 10 0 10", 19, 0);
   EXPECT_EQ(out.take().rfind("ok move ", 0), 0u);
   EXPECT_EQ(controller.calibration().zero_cdeg[0], 300);
+}
+
+TEST_F(ProtocolTest, EveryIntactNumberedLineUsesUpItsNumber) {
+  // Every kind of refusal of an intact line: the next number is expected after it.
+  const char* const refused[] = {
+      "fly",              // unknown command
+      "speed abc",        // bad number
+      "speed 1 2",        // too many fields
+      "segment 1 45",     // too few fields (the protocol's count)
+      "pose 0 45 0 0 0",  // too few fields (the parser's count)
+      "servo 2 500",      // out of range
+      "servo 14 10",      // no such servo
+      "cal",              // usage
+  };
+  EXPECT_EQ(send("#0 speed"), "ok #0 60.0\r\n");
+  uint16_t seq = 1;
+  for (const char* line : refused) {
+    const std::string n = "#" + std::to_string(seq);
+    const std::string reply = send(n + " " + line);
+    EXPECT_EQ(reply.rfind("error: " + n + " ", 0), 0u) << line << ": " << reply;
+    EXPECT_EQ(reply.find("sequence"), std::string::npos) << line << ": " << reply;
+    ++seq;
+  }
+  EXPECT_EQ(send("#" + std::to_string(seq) + " speed"), "ok #" + std::to_string(seq) + " 60.0\r\n");
+  // Strict mode: a numbered line without its checksum is refused and uses up its number.
+  EXPECT_EQ(send("strict on"), "ok\r\n");
+  ++seq;
+  const std::string n = "#" + std::to_string(seq);
+  EXPECT_EQ(send(n + " speed"), "error: " + n + " strict: checksum and sequence required\r\n");
+  ++seq;
+  const std::string next = "#" + std::to_string(seq) + " speed";
+  EXPECT_EQ(send(checksummed(next)), checksummed("ok #" + std::to_string(seq) + " 60.0") + "\r\n");
+  // Damaged lines do not: a bad checksum, a bad character, an overlong line.
+  std::string bad = checksummed("#" + std::to_string(seq + 1) + " speed");
+  bad[1] = bad[1] == '9' ? '8' : '9';
+  EXPECT_EQ(send(bad), "error: bad checksum\r\n");
+  EXPECT_EQ(send(checksummed("#" + std::to_string(seq + 1) +
+                             " sp\x01"
+                             "eed")),
+            "error: bad character\r\n");
+  EXPECT_EQ(send("#" + std::to_string(seq + 1) + std::string(90, ' ') + "x"),
+            "error: line too long\r\n");
+  const std::string last = "#" + std::to_string(seq + 1) + " speed";
+  EXPECT_EQ(send(checksummed(last)),
+            checksummed("ok #" + std::to_string(seq + 1) + " 60.0") + "\r\n");
+}
+
+TEST_F(ProtocolTest, ALineWithLostBytesIsRefusedNeverExecuted) {
+  EXPECT_EQ(send("speed 45"), "ok\r\n");
+  // "speed 126.4": the gap falls inside it; what arrives is "speed 12" + "6.4".
+  for (char c : std::string("speed 12")) protocol.receive(c, now);
+  protocol.inputLost();
+  for (char c : std::string("6.4\n")) protocol.receive(c, now);
+  EXPECT_EQ(out.take(), "error: input lost\r\n");
+  EXPECT_EQ(controller.maxSpeed(), 45.0f);
+  // A gap at a line boundary damages the next line; its number is not used up.
+  EXPECT_EQ(send("#0 speed"), "ok #0 45.0\r\n");
+  protocol.inputLost();
+  EXPECT_EQ(send("#1 speed 90"), "error: input lost\r\n");
+  EXPECT_EQ(send("#1 speed 90"), "ok #1\r\n");
+  EXPECT_EQ(controller.maxSpeed(), 90.0f);
+}
+
+TEST(InputGaps, MarksTheByteAfterEveryRunAFullBufferHeld) {
+  InputGaps gaps;
+  // Bytes 0..2 read with the buffer never full.
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(gaps.afterRead());
+  // Full with 5 bytes (indices 3..7): byte 8 is the first after the gap.
+  gaps.seenFull(5);
+  std::string marks;
+  for (int i = 3; i < 12; ++i) marks += gaps.afterRead() ? 'x' : '.';
+  EXPECT_EQ(marks, ".....x...");
+  // Two gaps before the first is read past: everything from the first to the second is
+  // marked (never too few).
+  gaps.seenFull(4);  // indices 12..15, gap before 16
+  EXPECT_FALSE(gaps.afterRead());
+  gaps.seenFull(4);  // indices 13..16, gap before 17
+  marks.clear();
+  for (int i = 13; i < 20; ++i) marks += gaps.afterRead() ? 'x' : '.';
+  EXPECT_EQ(marks, "...xx..");
+}
+
+TEST_F(ProtocolTest, PoseReadBackAfterACalibrationChangeSaysWhy) {
+  ASSERT_EQ(send("pose 0 30 0 0 0 0").rfind("ok move", 0), 0u);
+  wait(controller.moveDuration() + 1);
+  EXPECT_EQ(send("cal reset"), "ok\r\n");  // the defaults already: nothing changed
+  EXPECT_EQ(send("pose"), "ok 0.00 30.00 0.00 0.00 0.00 0.00\r\n");
+  EXPECT_EQ(send("cal zero 5 10").rfind("ok zero=", 0), 0u);
+  EXPECT_EQ(send("pose"), "error: pose unknown after a calibration change\r\n");
+  EXPECT_EQ(send("servo 3 20").rfind("ok move", 0), 0u);
+  EXPECT_EQ(send("pose"), "error: pose unknown after a calibration change\r\n")
+      << "the first reason stays";
+  EXPECT_EQ(send("pose 0 0 0 0 0 0").rfind("ok move", 0), 0u);
+  EXPECT_EQ(send("servo 3 20").rfind("ok move", 0), 0u);
+  EXPECT_EQ(send("pose"), "error: pose unknown after raw servo moves\r\n");
+}
+
+TEST_F(ProtocolTest, AGripperOrServoCommandLetsAMoveGoOn) {
+  ASSERT_EQ(send("speed 300"), "ok\r\n");
+  ASSERT_EQ(send("pose 0 60 90 30 180 20").rfind("ok move", 0), 0u);
+  wait(100);
+  ASSERT_EQ(send("gripper close").rfind("ok move", 0), 0u);
+  wait(20000);
+  EXPECT_EQ(send("pose"), "ok 0.00 60.00 90.00 30.00 180.00 20.00\r\n");
+  // Every tendon servo reached its target (angle = target), and so did the gripper.
+  for (int ch = 0; ch <= 12; ++ch) {
+    const std::string r = send("servo " + std::to_string(ch));
+    ASSERT_EQ(r.rfind("ok angle=", 0), 0u) << r;
+    const size_t angle = r.find("angle="), target = r.find("target=");
+    EXPECT_EQ(r.substr(angle + 6, r.find(' ', angle) - angle - 6),
+              r.substr(target + 7, r.find(' ', target) - target - 7))
+        << "channel " << ch << ": " << r;
+  }
+  EXPECT_EQ(send("gripper"), "ok angle=90.00 target=90.00\r\n");
+  // Two raw moves: the first goes on while the second runs.
+  ASSERT_EQ(send("servo 0 150").rfind("ok move", 0), 0u);
+  wait(100);
+  ASSERT_EQ(send("servo 4 20").rfind("ok move", 0), 0u);
+  wait(20000);
+  EXPECT_EQ(send("servo 0").rfind("ok angle=150.00 target=150.00", 0), 0u);
+  EXPECT_EQ(send("servo 4").rfind("ok angle=20.00 target=20.00", 0), 0u);
 }
 
 }  // namespace

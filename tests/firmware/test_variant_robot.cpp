@@ -112,8 +112,9 @@ TEST(VariantRobot, TheProtocolSpeaksItsUnits) {
     p.handleLine(line, static_cast<uint8_t>(strlen(line)), 0);
     return out.take();
   };
-  EXPECT_EQ(send("version"),
-            "ok endo-fw " ENDO_FIRMWARE_VERSION " protocol 1 segments 2 servos 7\r\n");
+  EXPECT_EQ(send("version"), "ok endo-fw " ENDO_FIRMWARE_VERSION
+                             " protocol 2 segments 2 servos 7 inflight 62 queue 0 options "
+                             "strict,watchdog,eeprom,gripper\r\n");
   EXPECT_EQ(send("limits 4"), "ok ch=4 min=10.0 max=260.0 zero=21.50 dir=1\r\n");
   EXPECT_EQ(send("limits 15"), "ok ch=15 min=35.5 max=120.0 zero=120.00 dir=1\r\n");
   EXPECT_EQ(send("cal show"), "ok osc=26312000 prescale=106 cal=defaults\r\n");

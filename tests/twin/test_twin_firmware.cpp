@@ -16,8 +16,8 @@
 #include "endo/core/actuation.h"
 #include "endo/core/controller.h"
 #include "endo/core/mapping.h"
+#include "endo/host/protocol_client.hpp"
 #include "endo/host/robot_description.hpp"
-#include "endo/host/serial_port.hpp"
 #include "endo/twin/twin.hpp"
 #include "firmware_image.hpp"
 
@@ -482,9 +482,10 @@ TEST_F(Firmware, WatchdogHoldsOrRelaxesAsConfigured) {
   ASSERT_EQ(command("duration 4000"), "ok");
   ASSERT_EQ(command("watchdog 300 hold"), "ok");
   ASSERT_GT(moveMs(command("pose 0 60 0 0 0 0")), 3900);
-  // Fed every 150 ms it stays quiet and the move goes on.
+  // Fed every 150 ms it stays quiet and the move goes on (any line feeds it but `status`).
   for (int i = 0; i < 8; ++i) {
     twin->runFor_us(150000);
+    ASSERT_EQ(command("duration"), "ok 4000");
     ASSERT_EQ(command("status").rfind("ok state=moving", 0), 0u);
   }
   EXPECT_EQ(notices.find("watchdog"), std::string::npos) << notices;

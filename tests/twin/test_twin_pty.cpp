@@ -7,7 +7,7 @@
 #include <chrono>
 #include <thread>
 
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 #include "endo/twin/pty_bridge.hpp"
 #include "endo/twin/twin.hpp"
 

@@ -1,8 +1,9 @@
 // endo connect / send / run: talk to the robot (or the digital twin's pty) over a serial line.
 //
-// Exit codes: 0 every command answered ok; 1 a command was answered "error: ..."; 3 the device
-// disconnected; 4 no reply / incomplete reply within the timeout; 5 the port could not be
-// opened. Replies are matched by endo::host::classifyReplyLine (see serial_port.hpp).
+// Exit codes: 0 every command answered ok; 1 a command was answered "error: ..." (or, with
+// --strict, a reply was corrupted or out of sequence); 3 the device disconnected; 4 no reply /
+// incomplete reply within the timeout; 5 the port could not be opened. The conversation is a
+// host::ProtocolClient (protocol_client.hpp).
 #include <poll.h>
 #include <unistd.h>
 
@@ -13,12 +14,14 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 
 namespace endo::tool {
 
 namespace {
 
+using host::DeviceError;
+using host::ProtocolClient;
 using host::SerialError;
 using host::SerialPort;
 
@@ -30,9 +33,11 @@ struct SerialSettings {
   int boot_quiet_ms = 300;
   bool no_boot_wait = false;
   bool quiet = false;
+  bool strict = false;
 };
 
-[[noreturn]] void failWith(const SerialError& e) {
+template <typename Error>
+[[noreturn]] void failWith(const Error& e) {
   std::fprintf(stderr, "endo: %s\n", e.what());
   throw CLI::RuntimeError(exitCodeFor(e));
 }
@@ -52,6 +57,33 @@ void addCommon(CLI::App* cmd, SerialSettings& s) {
       ->capture_default_str();
   cmd->add_flag("--no-boot-wait", s.no_boot_wait, "send at once after opening");
   cmd->add_flag("-q,--quiet", s.quiet, "do not echo the boot output to stderr");
+  cmd->add_flag("--strict", s.strict,
+                "number and checksum every line (#SEQ ...*HH), check every reply, and switch the "
+                "firmware's strict mode on for the session (restored at the end)");
+}
+
+host::ClientOptions clientOptions(const SerialSettings& s) {
+  host::ClientOptions o;
+  o.timeout_ms = s.timeout_ms;
+  o.strict = s.strict;
+  return o;
+}
+
+/// Strict mode frames lines itself: a line that brings its own number or checksum is refused.
+void checkStrictLine(const SerialSettings& s, const std::string& line) {
+  const size_t first = line.find_first_not_of(" \t");
+  if (s.strict &&
+      (line.find('*') != std::string::npos || (first != std::string::npos && line[first] == '#'))) {
+    throw CLI::ValidationError("--strict",
+                               "'" + line + "' has its own #SEQ or *HH; --strict adds them");
+  }
+}
+
+void printReply(const host::Reply& reply) {
+  for (const std::string& l : reply.notices) std::fprintf(stderr, "%s\n", l.c_str());
+  for (const std::string& l : reply.lines) std::printf("%s\n", l.c_str());
+  std::printf("%s\n", reply.final_line.c_str());
+  std::fflush(stdout);
 }
 
 SerialPort openAndBoot(const SerialSettings& s) {
@@ -70,8 +102,10 @@ SerialPort openAndBoot(const SerialSettings& s) {
 /// keep_going).
 int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bool echo,
               bool keep_going) {
+  for (const std::string& line : lines) checkStrictLine(s, line);
   try {
     SerialPort port = openAndBoot(s);
+    ProtocolClient client(port, clientOptions(s));
     int rc = 0;
     for (const std::string& line : lines) {
       if (echo) {
@@ -80,15 +114,8 @@ int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bo
       if (line.find_first_not_of(" \t\r") == std::string::npos) {
         continue;  // the firmware ignores blank lines and does not answer them
       }
-      const host::Reply reply = host::transact(port, line, s.timeout_ms);
-      for (const std::string& l : reply.notices) {
-        std::fprintf(stderr, "%s\n", l.c_str());
-      }
-      for (const std::string& l : reply.lines) {
-        std::printf("%s\n", l.c_str());
-      }
-      std::printf("%s\n", reply.final_line.c_str());
-      std::fflush(stdout);
+      const host::Reply reply = client.request(line);
+      printReply(reply);
       if (!reply.ok) {
         std::fprintf(stderr, "endo: '%s' rejected: %s\n", line.c_str(),
                      reply.errorReason().c_str());
@@ -98,8 +125,11 @@ int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bo
         }
       }
     }
+    client.close();
     return rc;
   } catch (const SerialError& e) {
+    failWith(e);
+  } catch (const DeviceError& e) {
     failWith(e);
   }
 }
@@ -107,8 +137,9 @@ int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bo
 int console(const SerialSettings& s) {
   try {
     SerialPort port = openAndBoot(s);
-    std::fprintf(stderr, "endo: connected to %s at %d baud; Ctrl-D to quit\n", s.port.c_str(),
-                 s.baud);
+    ProtocolClient client(port, clientOptions(s));
+    std::fprintf(stderr, "endo: connected to %s at %d baud%s; Ctrl-D to quit\n", s.port.c_str(),
+                 s.baud, s.strict ? ", strict (lines numbered and checksummed)" : "");
     std::string pending;
     bool stdin_open = true;
     int drain_ms = 0;
@@ -123,8 +154,15 @@ int console(const SerialSettings& s) {
           } else {
             pending.append(buf, static_cast<size_t>(n));
             for (size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
-              port.writeLine(pending.substr(0, nl), s.timeout_ms);
+              std::string line = pending.substr(0, nl);
               pending.erase(0, nl + 1);
+              if (!line.empty() && line.back() == '\r') line.pop_back();
+              if (!s.strict) {
+                port.writeLine(line, s.timeout_ms);
+              } else if (line.find_first_not_of(" \t") != std::string::npos) {
+                // Framed, one at a time: the reply is checked and printed as it came.
+                printReply(client.request(line));
+              }
             }
           }
         }
@@ -135,10 +173,13 @@ int console(const SerialSettings& s) {
         std::fflush(stdout);
         drain_ms = 0;
       } else if (!stdin_open && (drain_ms += 20) >= s.timeout_ms) {
+        client.close();
         return 0;
       }
     }
   } catch (const SerialError& e) {
+    failWith(e);
+  } catch (const DeviceError& e) {
     failWith(e);
   }
 }
@@ -160,21 +201,6 @@ std::vector<std::string> readScript(const std::string& path) {
 }
 
 }  // namespace
-
-int exitCodeFor(const SerialError& e) {
-  switch (e.kind()) {
-    case SerialError::Kind::kOpen:
-      return 5;
-    case SerialError::Kind::kDisconnected:
-      return 3;
-    case SerialError::Kind::kTimeout:
-    case SerialError::Kind::kSilent:
-      return 4;
-    case SerialError::Kind::kIo:
-      return 3;
-  }
-  return 1;
-}
 
 void addSerialCommands(CLI::App& app) {
   auto settings = std::make_shared<SerialSettings>();

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 
 namespace endo::tool {
 
@@ -16,7 +16,8 @@ void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
 
-/// Exit code of a serial failure (cmd_serial.cpp): 3 disconnected, 4 silent or timeout, 5 open.
-int exitCodeFor(const host::SerialError& e);
+/// Exit code of a serial failure: 3 disconnected, 4 silent or timeout, 5 open
+/// (protocol_client.hpp).
+using host::exitCodeFor;
 
 }  // namespace endo::tool

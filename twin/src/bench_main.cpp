@@ -13,7 +13,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 #include "endo/twin/twin.hpp"
 #ifdef ENDO_TWIN_HAVE_DESCRIPTION
 #include "endo/host/robot_description.hpp"

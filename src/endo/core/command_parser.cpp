@@ -24,7 +24,7 @@ const char kWordNames[] ENDO_PROGMEM =
 
 const char kParseErrorTexts[] ENDO_PROGMEM =
     "empty line\0line too long\0bad character\0unknown command\0bad number\0too many "
-    "fields\0too few fields\0bad checksum\0bad sequence number";
+    "fields\0too few fields\0bad checksum\0bad sequence number\0input lost";
 
 bool isSeparator(char c) { return c == ' ' || c == '\t' || c == ','; }
 
@@ -143,7 +143,15 @@ ParseError parseCommand(const char* line, uint8_t length, Command& out) {
 
   const char* p = line;
   uint8_t n = nextToken(p, end);
-  if (n == 0) return out.has_checksum ? ParseError::kUnknownCommand : ParseError::kEmpty;
+  if (n == 0) {
+    // Blank: nothing but spaces and tabs, what a person may type by accident. A comma is
+    // content (",,," is no command), and so is a checksum: both are answered.
+    bool blank = !out.has_checksum;
+    for (const char* q = line; q < end; ++q) {
+      if (*q == ',') blank = false;
+    }
+    return blank ? ParseError::kEmpty : ParseError::kUnknownCommand;
+  }
 
   // Optional sequence number "#n", 0..65535.
   if (*p == '#') {
@@ -213,7 +221,7 @@ const char* wordName_P(Word word) {
 const char* parseErrorText_P(ParseError error) {
   uint8_t i = static_cast<uint8_t>(error);
   // kNone and values past the last reason read as kEmpty's text, the first of the list.
-  if (i == 0 || i > static_cast<uint8_t>(ParseError::kBadSequence)) i = 1;
+  if (i == 0 || i > static_cast<uint8_t>(ParseError::kInputLost)) i = 1;
   return nthString_P(kParseErrorTexts, static_cast<uint8_t>(i - 1));
 }
 

@@ -75,7 +75,7 @@ enum class Word : uint8_t {
 /// Why a line was rejected by the parser.
 enum class ParseError : uint8_t {
   kNone = 0,
-  kEmpty,           ///< blank line (ignored, not answered)
+  kEmpty,           ///< blank line: empty or only spaces and tabs (ignored, not answered)
   kLineTooLong,     ///< more than kMaxLineLength characters
   kBadCharacter,    ///< a control or non-ASCII character
   kUnknownCommand,  ///< first word is not a command
@@ -83,7 +83,8 @@ enum class ParseError : uint8_t {
   kTooManyFields,
   kTooFewFields,
   kBadChecksum,  ///< '*' not followed by exactly two hex digits, or the XOR differs
-  kBadSequence   ///< '#' not followed by a number 0..65535
+  kBadSequence,  ///< '#' not followed by a number 0..65535
+  kInputLost     ///< bytes of the line were lost on the way in (receive buffer full)
 };
 
 /**

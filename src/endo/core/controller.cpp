@@ -50,7 +50,7 @@ Controller::Controller(const BoardConfig* board_P, ServoBus& bus, Mapping mappin
       pose_(),
       mapping_(mapping),
       state_(MotionState::kRelaxed),
-      pose_known_(true),
+      pose_unknown_(PoseUnknown::kKnown),
       write_pending_(false),
       from_rest_(true),
       watchdog_tripped_(false),
@@ -88,7 +88,7 @@ ENDO_NOINLINE Status Controller::begin(uint32_t now_ms) {
   prescale_ = pca9685Prescale_centihz(calibration_.oscillator_hz, board.frame_centihz);
   updateLines();
   pose_ = FixedPose();
-  pose_known_ = true;
+  pose_unknown_ = PoseUnknown::kKnown;
   last_feed_ms_ = now_ms;
   // Outputs off first, then the prescaler: the board never drives a pulse we did not choose.
   const bool off = bus_.allOff();
@@ -154,7 +154,9 @@ uint32_t Controller::segmentLength_um(uint8_t segment) const {
 }
 
 void Controller::beginMove(uint32_t now_ms) {
-  planner_.freeze(now_ms);
+  // A raw servo or gripper command changes one target: every other servo keeps going to its
+  // own (a pose under way goes on), in one move from where each is now.
+  planner_.restart(now_ms);
   if (state_ == MotionState::kRelaxed) {
     // Energise at the rest pose first (the planner holds it since relax or begin), so the
     // move below starts from where the servos are assumed to be, not from a jump.
@@ -189,7 +191,8 @@ Status Controller::planPose(const FixedPose& pose, uint32_t now_ms) {
   }
   TendonPullsUm pulls;
   if (tendonPulls(mapping_, geometry_, pose, pulls) != MappingStatus::kOk) return Status::kBadRobot;
-  planner_.freeze(now_ms);
+  // The gripper keeps going where it was going: a pose sets the tendon servos only.
+  planner_.restart(now_ms);
   uint8_t clamped = 0;
   uint8_t s = 0;
   for (uint8_t i = 0; i < segment_count_; ++i) {
@@ -213,7 +216,7 @@ Status Controller::setPose(const FixedPose& pose, uint32_t now_ms) {
     pose_.theta1[i] = i < segment_count_ ? pose.theta1[i] : 0;
     pose_.theta2[i] = i < segment_count_ ? pose.theta2[i] : 0;
   }
-  pose_known_ = true;
+  pose_unknown_ = PoseUnknown::kKnown;
   startMove(now_ms);
   return Status::kOk;
 }
@@ -238,7 +241,7 @@ Status Controller::setSegment(uint8_t segment, float theta1_rad, float theta2_ra
                               uint32_t now_ms) {
   if (segment >= segment_count_) return Status::kNoSuchSegment;
   // After raw servo moves the other segments have no configuration to keep; use straight.
-  Pose pose = pose_known_ ? poseRadians() : straightPose();
+  Pose pose = poseKnown() ? poseRadians() : straightPose();
   pose.theta1_rad[segment] = theta1_rad;
   pose.theta2_rad[segment] = theta2_rad;
   return setPose(pose, now_ms);
@@ -256,7 +259,7 @@ Pose Controller::poseRadians() const {
 Status Controller::moveServo(uint8_t index, uint16_t pulse_q4, uint32_t now_ms) {
   beginMove(now_ms);
   planner_.setTarget(index, pulse_q4);
-  if (index < calibration_.servo_count) pose_known_ = false;
+  if (index < calibration_.servo_count && poseKnown()) pose_unknown_ = PoseUnknown::kRawMove;
   last_clamped_ = 0;  // a raw command is refused, never clamped
   startMove(now_ms);
   return Status::kOk;
@@ -356,7 +359,7 @@ ENDO_NOINLINE Status Controller::setCalibration(const Calibration& calibration, 
     }
   }
   calibration_ = calibration;
-  if (zeros_changed) pose_known_ = false;
+  if (zeros_changed && poseKnown()) pose_unknown_ = PoseUnknown::kCalibration;
   const uint8_t prescale = pca9685Prescale_centihz(calibration_.oscillator_hz, frame_centihz);
   bool ok = true;
   if (prescale != prescale_) {

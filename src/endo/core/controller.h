@@ -65,6 +65,13 @@ class ServoBus {
 /// The controller's state.
 enum class MotionState : uint8_t { kRelaxed = 0, kHolding, kMoving };
 
+/// Why the commanded pose no longer describes the tendon servos (kKnown: it does).
+enum class PoseUnknown : uint8_t {
+  kKnown = 0,
+  kRawMove,     ///< a raw servo, pulse or jog command moved a tendon servo
+  kCalibration  ///< a zero or direction changed: the servos hold what the old ones made
+};
+
 /// Result of a controller call. Anything but kOk means nothing was changed.
 enum class Status : uint8_t {
   kOk = 0,
@@ -193,7 +200,9 @@ class Controller {
   /// The last commanded pose in radians (theta1 in [0, 2 pi)).
   Pose poseRadians() const;
   /// False after a raw servo command or a calibration change moved away from pose().
-  bool poseKnown() const { return pose_known_; }
+  bool poseKnown() const { return pose_unknown_ == PoseUnknown::kKnown; }
+  /// Why poseKnown() is false (kKnown when it is true).
+  PoseUnknown poseUnknownReason() const { return pose_unknown_; }
   /// Servos clamped by the last pose or segment command.
   uint8_t lastClamped() const { return last_clamped_; }
   /// Duration of the current or last move.
@@ -257,7 +266,7 @@ class Controller {
   FixedPose pose_;
   Mapping mapping_;
   MotionState state_;
-  bool pose_known_;
+  PoseUnknown pose_unknown_;
   bool write_pending_;
   bool from_rest_;
   bool watchdog_tripped_;

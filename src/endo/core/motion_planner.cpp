@@ -51,6 +51,13 @@ void MotionPlanner::freeze(uint32_t now_ms) {
   duration_ms_ = 0;
 }
 
+void MotionPlanner::restart(uint32_t now_ms) {
+  const uint32_t s = progress(now_ms);
+  for (uint8_t i = 0; i < kMaxServos; ++i) start_q4_[i] = pulse(i, s);
+  start_ms_ = now_ms;
+  duration_ms_ = 0;
+}
+
 void MotionPlanner::setTarget(uint8_t i, uint16_t pulse_q4) {
   if (i >= kMaxServos) return;
   target_q4_[i] = pulse_q4;

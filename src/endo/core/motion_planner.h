@@ -49,7 +49,14 @@ class MotionPlanner {
    */
   void freeze(uint32_t now_ms);
 
-  /// Sets the target of servo i for the next start(); call after freeze().
+  /**
+   * Ends the current move where it is at now_ms but keeps every servo's target: each starts
+   * from its present position towards where it was going. Call before changing some targets
+   * so a move under way goes on for the servos it does not touch.
+   */
+  void restart(uint32_t now_ms);
+
+  /// Sets the target of servo i for the next start(); call after freeze() or restart().
   void setTarget(uint8_t i, uint16_t pulse_q4);
 
   /// Distance servo i has to go in the move being set up (1/16 us).

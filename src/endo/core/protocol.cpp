@@ -22,7 +22,13 @@ const char kCommands[] ENDO_PROGMEM = " commands:";
 const char kVersion[] ENDO_PROGMEM = " endo-fw " ENDO_FIRMWARE_VERSION " protocol ";
 const char kSegments[] ENDO_PROGMEM = " segments ";
 const char kServos[] ENDO_PROGMEM = " servos ";
+const char kInflight[] ENDO_PROGMEM = " inflight ";
+const char kQueue[] ENDO_PROGMEM = " queue 0 options strict,watchdog";
+const char kOptEeprom[] ENDO_PROGMEM = ",eeprom";
+const char kOptGripper[] ENDO_PROGMEM = ",gripper";
+const char kInfo[] ENDO_PROGMEM = "info:";
 const char kUnknownPose[] ENDO_PROGMEM = "pose unknown after raw servo moves";
+const char kUnknownPoseCal[] ENDO_PROGMEM = "pose unknown after a calibration change";
 const char kSequence[] ENDO_PROGMEM = "sequence: expected #";
 const char kStrictNeeds[] ENDO_PROGMEM = "strict: checksum and sequence required";
 const char kNoStore[] ENDO_PROGMEM = "no calibration store";
@@ -184,7 +190,8 @@ Protocol::Protocol(Controller& controller, TextSink& out, ByteStore* store, uint
       reply_has_checksum_(false),
       reply_checksum_(0),
       reply_sequence_(0),
-      calibration_source_(CalibrationStatus::kAbsent) {}
+      calibration_source_(CalibrationStatus::kAbsent),
+      inflight_budget_(kDefaultInflightBudget) {}
 
 void Protocol::put(const char* text, uint8_t length) {
   reply_checksum_ = static_cast<uint8_t>(reply_checksum_ ^ lineChecksum(text, length));
@@ -377,6 +384,9 @@ ENDO_NOINLINE Status Protocol::begin(uint32_t now_ms) {
     putP(kUsingDefaults);
     endReply();
   }
+  putP(kInfo);  // the capability line, as "version" answers it
+  putCapabilities();
+  endReply();
   putP(kInfoReady);
   endReply();
   return status;
@@ -384,11 +394,12 @@ ENDO_NOINLINE Status Protocol::begin(uint32_t now_ms) {
 
 void Protocol::receive(char c, uint32_t now_ms) {
   if (!assembler_.add(c)) return;
-  if (assembler_.overflowed()) {
+  if (assembler_.overflowed() || assembler_.lost()) {
+    // A damaged line: nothing of it is trusted, not even its number (the host resends it).
     controller_.feedWatchdog(now_ms);
     reply_has_sequence_ = false;
     reply_has_checksum_ = false;
-    failParse(ParseError::kLineTooLong);
+    failParse(assembler_.lost() ? ParseError::kInputLost : ParseError::kLineTooLong);
   } else {
     handleLine(assembler_.line(), assembler_.length(), now_ms);
   }
@@ -414,24 +425,22 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
   Command cmd;
   const ParseError error = parseCommand(line, length, cmd);
   if (error == ParseError::kEmpty) return;
-  controller_.feedWatchdog(now_ms);
+  // Any line shows the host is alive, except "status": a host that only polls may be stuck,
+  // and status must be able to show the watchdog tripped.
+  if (error != ParseError::kNone || cmd.id != CommandId::kStatus) controller_.feedWatchdog(now_ms);
   reply_has_checksum_ = cmd.has_checksum;
   reply_has_sequence_ = cmd.has_sequence;
   reply_sequence_ = cmd.sequence;
-  if (error != ParseError::kNone) {
-    if (error == ParseError::kBadChecksum || error == ParseError::kBadSequence) {
-      reply_has_sequence_ = false;  // not to be trusted from a corrupt line
-    }
-    failParse(error, cmd.bad_field);  // bad_field is 0 unless the error is kBadNumber
-    return;
-  }
-  if (strict_ && (!cmd.has_checksum || !cmd.has_sequence) && cmd.id != CommandId::kStrict) {
-    fail(kStrictNeeds);
+  if (error == ParseError::kBadChecksum || error == ParseError::kBadSequence ||
+      error == ParseError::kBadCharacter || error == ParseError::kLineTooLong) {
+    reply_has_sequence_ = false;  // a damaged line: its number is not to be trusted
+    failParse(error);
     return;
   }
   if (cmd.has_sequence) {
-    // #0 (re)starts the count; otherwise each numbered line must follow the last one. The
-    // count advances for every intact line, accepted or not, so a gap means a lost line.
+    // #0 (re)starts the count; otherwise each numbered line must follow the last one. Every
+    // intact numbered line uses up its number, whatever the refusal that follows (unknown
+    // command, bad number, field counts, strict mode, range), so a gap means a lost line.
     if (cmd.sequence != 0 && sequence_started_ && cmd.sequence != expected_sequence_) {
       beginReply(false);
       putKeyUint(kSequence, expected_sequence_);
@@ -440,6 +449,14 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
     }
     sequence_started_ = true;
     expected_sequence_ = static_cast<uint16_t>(cmd.sequence + 1u);
+  }
+  if (error != ParseError::kNone) {
+    failParse(error, cmd.bad_field);  // bad_field is 0 unless the error is kBadNumber
+    return;
+  }
+  if (strict_ && (!cmd.has_checksum || !cmd.has_sequence) && cmd.id != CommandId::kStrict) {
+    fail(kStrictNeeds);
+    return;
   }
   execute(cmd, now_ms);
 }
@@ -488,7 +505,8 @@ bool Protocol::readBend(const Command& cmd, uint8_t field, uint8_t segment, Fixe
 
 void Protocol::putBends(uint8_t first, uint8_t last) {
   if (!controller_.poseKnown()) {
-    fail(kUnknownPose);
+    fail(controller_.poseUnknownReason() == PoseUnknown::kCalibration ? kUnknownPoseCal
+                                                                      : kUnknownPose);
     return;
   }
   beginReply(true);
@@ -847,6 +865,18 @@ ENDO_NOINLINE void Protocol::doSetting(const Command& cmd) {
   okEnd();
 }
 
+// " endo-fw V protocol P segments S servos N inflight B queue Q options ...": what a program
+// needs before it streams (docs/protocol.md, "Flow control").
+void Protocol::putCapabilities() {
+  putKeyUint(kVersion, ENDO_PROTOCOL_VERSION);
+  putKeyUint(kSegments, controller_.segmentCount());
+  putKeyUint(kServos, controller_.servoCount());
+  putKeyUint(kInflight, inflight_budget_);
+  putP(kQueue);
+  if (store_ != 0) putP(kOptEeprom);
+  if (controller_.hasGripper()) putP(kOptGripper);
+}
+
 void Protocol::execute(const Command& cmd, uint32_t now_ms) {
   switch (cmd.id) {
     case CommandId::kHelp:
@@ -859,9 +889,7 @@ void Protocol::execute(const Command& cmd, uint32_t now_ms) {
       return;
     case CommandId::kVersion:
       beginReply(true);
-      putKeyUint(kVersion, ENDO_PROTOCOL_VERSION);
-      putKeyUint(kSegments, controller_.segmentCount());
-      putKeyUint(kServos, controller_.servoCount());
+      putCapabilities();
       endReply();
       return;
     case CommandId::kPose:

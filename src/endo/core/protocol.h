@@ -20,9 +20,10 @@
 #include "controller.h"
 
 /// Firmware version reported by the "version" command.
-#define ENDO_FIRMWARE_VERSION "1.1.0"
-/// Protocol version: bumped when a command or an answer changes incompatibly.
-#define ENDO_PROTOCOL_VERSION 1
+#define ENDO_FIRMWARE_VERSION "1.2.0"
+/// Protocol version: bumped when a command or an answer changes incompatibly (2: every intact
+/// numbered line uses up its number, ",,," is answered, "input lost", the capability line).
+#define ENDO_PROTOCOL_VERSION 2
 
 namespace endo {
 
@@ -37,27 +38,76 @@ class TextSink {
 };
 
 /**
+ * Bytes a host may send before their answers arrive, on a board whose receive buffer holds
+ * 63 bytes (the Arduino core's 64-byte ring): one less than it holds, so that a full buffer
+ * always means a host sent more and bytes may have been lost (InputGaps).
+ */
+const uint8_t kDefaultInflightBudget = 62;
+
+/**
  * Collects characters into lines. '\n' and '\r' end a line (so "\r\n" gives a line and a
  * blank one, which the protocol ignores). Characters past kMaxLineLength are dropped and the
- * line is reported as overflowed when its terminator arrives.
+ * line is reported as overflowed when its terminator arrives; a line during which bytes were
+ * lost on the way in (markLost) is reported as lost.
  */
 class LineAssembler {
  public:
-  LineAssembler() : buffer_(), length_(0), overflowed_(false) {}
+  LineAssembler() : buffer_(), length_(0), overflowed_(false), lost_(false) {}
   /// Adds one character; true when it completed a line (read it, then call clear()).
   bool add(char c);
   const char* line() const { return buffer_; }
   uint8_t length() const { return length_; }
   bool overflowed() const { return overflowed_; }
+  /// Bytes may be missing from the line being assembled (or, between lines, from the next).
+  void markLost() { lost_ = true; }
+  bool lost() const { return lost_; }
   void clear() {
     length_ = 0;
     overflowed_ = false;
+    lost_ = false;
   }
 
  private:
   char buffer_[kMaxLineLength + 1];
   uint8_t length_;
   bool overflowed_;
+  bool lost_;
+};
+
+/**
+ * Finds where received bytes may have been lost. A receive buffer (Arduino's ring) drops what
+ * arrives while it is full, and only reading empties it: so a buffer found full holds an
+ * unbroken run of bytes, and bytes may be missing right after that run. Before every read,
+ * pass the number of bytes the buffer holds (seen() when it is full); after the read, after()
+ * says whether the byte just read is the first after such a gap, i.e. its line is damaged.
+ * When gaps come faster than they are read past, every byte between the first and the last
+ * counts as after a gap (more lines refused, never one too few).
+ */
+class InputGaps {
+ public:
+  InputGaps() : read_(0), from_(0), to_(0), pending_(false) {}
+  /// The buffer was full with `held` bytes just before the next read.
+  void seenFull(uint16_t held) {
+    const uint16_t gap = static_cast<uint16_t>(read_ + held);
+    if (!pending_) from_ = gap;
+    to_ = gap;
+    pending_ = true;
+  }
+  /// Call once per byte read; true when the byte follows a gap.
+  bool afterRead() {
+    const uint16_t index = read_++;
+    if (!pending_ || static_cast<uint16_t>(index - from_) > static_cast<uint16_t>(to_ - from_)) {
+      return false;
+    }
+    if (index == to_) pending_ = false;
+    return true;
+  }
+
+ private:
+  uint16_t read_;  ///< bytes read so far (wraps)
+  uint16_t from_;  ///< first byte index after a gap
+  uint16_t to_;    ///< last byte index after a gap
+  bool pending_;
 };
 
 /// The line protocol in front of a Controller.
@@ -80,6 +130,15 @@ class Protocol {
   /// Feeds one received character; a completed line is handled at once.
   void receive(char c, uint32_t now_ms);
 
+  /**
+   * Bytes were lost before the next received character (InputGaps): the line it belongs to
+   * is answered "error: input lost" and never executed, and its sequence number is not used.
+   */
+  void inputLost() { assembler_.markLost(); }
+
+  /// The in-flight budget the capability line states (bytes; kDefaultInflightBudget).
+  void setInflightBudget(uint8_t bytes) { inflight_budget_ = bytes; }
+
   /// Handles one line (without terminator); blank lines are ignored.
   void handleLine(const char* line, uint8_t length, uint32_t now_ms);
 
@@ -91,6 +150,7 @@ class Protocol {
 
  private:
   void execute(const Command& cmd, uint32_t now_ms);
+  void putCapabilities();
   // Answers: beginReply(), the data, endReply(); or one of the fail...() calls.
   void beginReply(bool ok);
   void beginOkSpace();
@@ -149,6 +209,7 @@ class Protocol {
   uint8_t reply_checksum_;
   uint16_t reply_sequence_;
   CalibrationStatus calibration_source_;
+  uint8_t inflight_budget_;
 };
 
 /**

@@ -49,13 +49,16 @@ Status EndoRobot::setGripperOpen(bool open) {
 }
 
 SerialRobot::SerialRobot(Stream& serial, const BoardConfig* board_P, Mapping mapping,
-                         uint16_t eeprom_base)
+                         uint16_t eeprom_base, uint8_t rx_capacity)
     : serial_(serial),
       board_P_(board_P),
       pca_(pcaAddress(board_P)),
       controller_(board_P, pca_, mapping),
       sink_(serial),
-      protocol_(controller_, sink_, &eeprom_, eeprom_base) {}
+      protocol_(controller_, sink_, &eeprom_, eeprom_base),
+      rx_capacity_(rx_capacity < 2 ? 2 : rx_capacity) {
+  protocol_.setInflightBudget(static_cast<uint8_t>(rx_capacity_ - 1));
+}
 
 bool SerialRobot::begin() {
   const bool found = pca_.begin(pcaOscillator(board_P_));
@@ -64,11 +67,14 @@ bool SerialRobot::begin() {
 }
 
 void SerialRobot::update() {
-  // Read only what has arrived: never wait for a line to complete.
-  int available = serial_.available();
-  while (available-- > 0) {
+  // Read only what has arrived: never wait for a line to complete. The fill level is looked
+  // at before every read, because answering a line may hold us long enough to fill it.
+  for (int n = serial_.available(); n > 0; --n) {
+    const int held = serial_.available();
+    if (held >= rx_capacity_) gaps_.seenFull(static_cast<uint16_t>(held));
     const int c = serial_.read();
     if (c < 0) break;
+    if (gaps_.afterRead()) protocol_.inputLost();
     protocol_.receive(static_cast<char>(c), millis());
   }
   protocol_.update(millis());

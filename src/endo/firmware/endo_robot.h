@@ -74,9 +74,21 @@ class EndoRobot {
   Controller controller_;
 };
 
+#ifdef SERIAL_RX_BUFFER_SIZE
+/// Bytes HardwareSerial's receive ring holds (one slot tells full from empty).
+const uint8_t kSerialRxCapacity = SERIAL_RX_BUFFER_SIZE - 1;
+#else
+const uint8_t kSerialRxCapacity = kDefaultInflightBudget + 1;
+#endif
+
 /**
  * The robot behind the serial line protocol (docs/protocol.md), with the calibration kept in
  * EEPROM. SerialControl.ino is this class and three lines.
+ *
+ * Flow control: a host keeps at most rx_capacity - 1 bytes of lines in flight (sent, not yet
+ * answered), which the capability line states as "inflight"; then the receive buffer never
+ * fills, however long an answer holds the loop on the transmit buffer. A buffer found full
+ * means a host sent more: the line where bytes may be missing is answered "error: input lost".
  */
 class SerialRobot {
  public:
@@ -84,9 +96,11 @@ class SerialRobot {
    * @param serial  the port (Serial); begin it at 115200 before begin()
    * @param board_P robot description in flash, in the board's units
    * @param eeprom_base address of the calibration record
+   * @param rx_capacity bytes the port's receive buffer holds (2..255; Serial's by default)
    */
   explicit SerialRobot(Stream& serial, const BoardConfig* board_P = defaultBoard_P(),
-                       Mapping mapping = defaultMapping(), uint16_t eeprom_base = 0);
+                       Mapping mapping = defaultMapping(), uint16_t eeprom_base = 0,
+                       uint8_t rx_capacity = kSerialRxCapacity);
 
   /// Starts the board and the protocol; prints "info: ..." and any warnings.
   bool begin();
@@ -106,6 +120,8 @@ class SerialRobot {
   EepromStore eeprom_;
   PrintSink sink_;
   Protocol protocol_;
+  InputGaps gaps_;
+  uint8_t rx_capacity_;
 };
 
 }  // namespace endo

@@ -10,9 +10,10 @@
  * predicted tip is the constant-curvature FK of the pose that was actually sent (the decimal
  * text on the wire, parsed back), so prediction and robot see the same numbers.
  *
- * Every reply must carry the line's sequence number and a valid checksum: a corrupted or lost
- * line is an error, never a silently skipped motion. Serial failures come out as SerialError
- * (kDisconnected, kSilent, kTimeout, kIo), protocol failures as DeviceError.
+ * The conversation is a strict ProtocolClient (protocol_client.hpp): every reply must carry
+ * the line's sequence number and a valid checksum, a line the firmware found damaged is sent
+ * again, a corrupted reply is an error, never a silently skipped motion. Serial failures come
+ * out as SerialError (kDisconnected, kSilent, kTimeout, kIo), protocol failures as DeviceError.
  */
 #pragma once
 
@@ -21,17 +22,10 @@
 #include <string>
 #include <vector>
 
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 #include "endo/host/workspace.hpp"
 
 namespace endo::host {
-
-/// The robot answered `error: ...`, a reply was corrupted or out of sequence, a move did not
-/// finish, or the firmware does not match the robot file.
-class DeviceError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// How to run the exploration on a device.
 struct DeviceWorkspaceOptions {
@@ -47,13 +41,7 @@ struct DeviceWorkspaceOptions {
 };
 
 /// What the firmware reports for one servo (`servo CH`).
-struct DeviceServoState {
-  int channel = -1;
-  double angle_deg = 0;   ///< present (interpolated) angle
-  double target_deg = 0;  ///< target of the move
-  double pulse_us = 0;
-  int ticks = 0;  ///< PCA9685 on-time the firmware writes
-};
+using DeviceServoState = ServoReading;
 
 /// One motion as run on the device.
 struct DeviceMotion {
@@ -100,8 +88,5 @@ std::vector<DeviceMotion> runDeviceWorkspace(const RobotDescription& robot,
  */
 void writeDeviceLogCsv(const RobotConfig& robot, const std::vector<DeviceMotion>& motions,
                        const std::string& path);
-
-/// The XOR checksum of the protocol (NMEA style) over every character of text.
-unsigned protocolChecksum(const std::string& text);
 
 }  // namespace endo::host

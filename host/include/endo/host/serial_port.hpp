@@ -1,7 +1,8 @@
 /**
  * @file serial_port.hpp
- * @brief A line-oriented serial client over termios: the same code for a real board
- * (/dev/ttyACM0, /dev/ttyUSB0) and for the digital twin's pty.
+ * @brief A line-oriented serial port over termios: the same code for a real board
+ * (/dev/ttyACM0, /dev/ttyUSB0) and for the digital twin's pty. Transport only: what the lines
+ * mean (replies, checksums, sequence numbers, flow control) is protocol_client.hpp's.
  *
  * The port is opened raw (8N1, no flow control, no echo, no CR/LF translation) at the asked
  * baud rate, non-blocking, and every read waits with poll() and a timeout. Failures come back
@@ -100,42 +101,5 @@ class SerialPort {
   std::string path_;
   std::string buffer_;
 };
-
-/// How a line read from the firmware relates to the command that was sent.
-enum class ReplyLineKind {
-  kOk,      ///< "ok" or "ok <data>": the command succeeded; ends the reply
-  kError,   ///< "error" or "error: <reason>": the command was rejected; ends the reply
-  kNotice,  ///< "info: ..." or "warning: ...": sent by the robot on its own, not a reply
-  kOther    ///< anything else (data lines, banners): part of the reply, does not end it
-};
-
-/**
- * The reply-matching rule of the ENDO line protocol: every command line is answered by zero or
- * more other lines followed by exactly one final line, `ok[ data]` or `error: reason`
- * (docs/protocol.md: "ok #5 ...", "error: #5 reason" with sequence numbers, "*HH" checksums).
- * Lines starting with `info:` or `warning:` are the robot's own notices (boot banner, watchdog,
- * I2C trouble) and never part of a reply. Leading and trailing blanks are ignored; the words
- * are matched case-sensitively and must be whole words ("okay" and "errors" are not final
- * lines).
- */
-ReplyLineKind classifyReplyLine(std::string_view line);
-
-/// The firmware's answer to one command.
-struct Reply {
-  bool ok = false;                   ///< final line was ok
-  std::string final_line;            ///< the ok/error line itself
-  std::vector<std::string> lines;    ///< data lines before the final one, in order
-  std::vector<std::string> notices;  ///< info:/warning: lines that arrived meanwhile
-  /// The text after "error:" (trimmed), or "" for ok.
-  std::string errorReason() const;
-};
-
-/**
- * Sends one line and reads until its final line.
- * @param timeout_ms longest silence allowed between lines of the reply
- * @throws SerialError kSilent when nothing came back, kTimeout when the reply did not finish,
- *         kDisconnected when the device went away
- */
-Reply transact(SerialPort& port, std::string_view line, int timeout_ms = 2000);
 
 }  // namespace endo::host
