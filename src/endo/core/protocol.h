@@ -18,6 +18,7 @@
 #include "calibration.h"
 #include "command_parser.h"
 #include "controller.h"
+#include "decimal_text.h"
 
 /// Firmware version reported by the "version" command.
 #define ENDO_FIRMWARE_VERSION "1.2.0"
@@ -191,6 +192,9 @@ class Protocol {
   void doServo(const Command& cmd, uint32_t now_ms, bool pulse);
   void doGripper(const Command& cmd, uint32_t now_ms);
   void doCal(const Command& cmd, uint32_t now_ms);
+  void doCalStore(const Command& cmd, uint32_t now_ms, Calibration& calibration);
+  void doCalOsc(const Command& cmd, uint32_t now_ms, Calibration& calibration);
+  void doCalServo(const Command& cmd, uint32_t now_ms, Calibration& calibration);
   void doWatchdog(const Command& cmd, uint32_t now_ms);
   void doLimits(const Command& cmd);
   void doStatus(uint32_t now_ms);
@@ -211,23 +215,6 @@ class Protocol {
   CalibrationStatus calibration_source_;
   uint8_t inflight_budget_;
 };
-
-/**
- * Formats value / 10^decimals (decimals 0..9) into buf (at least 13 bytes), with exactly that
- * many digits after the point ("-0.05" for -5 with 2 decimals); returns the length. The
- * protocol prints every quantity this way, in integers: no float on the board's reply path.
- */
-uint8_t formatDecimal(int32_t value, uint8_t decimals, char* buf);
-
-/**
- * The decimal as typed, scaled to `decimals` digits after the point and rounded to nearest
- * (halves away from zero) when it was typed with more: "12.345" with 2 decimals is 1235.
- * False when the result does not fit 32 bits.
- */
-bool scaleDecimal(const Decimal& number, uint8_t decimals, int32_t& out);
-
-/// Formats an unsigned integer into buf (at least 11 bytes); returns the length.
-uint8_t formatUint(uint32_t value, char* buf);
 
 }  // namespace endo
 
