@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs a benchmark or check sketch (firmware/bench, firmware/checks) in simavr (atmega328p at
+# Runs a benchmark or check sketch (bench/avr, tests/avr) in simavr (atmega328p at
 # 16 MHz), prints its report, fails unless it printed "done", and checks every "pose compute"
 # figure against a cycle budget (PoseBenchmark; the others print none).
 # Usage: scripts/avr-bench.sh SKETCH.elf MAX_CYCLES

@@ -1,5 +1,5 @@
 // The pose path's integer primitives against their defining formulas (portable forms; the
-// AVR-only assembly is checked on the simulated chip by firmware/checks/FixedPointCheck).
+// AVR-only assembly is checked on the simulated chip by tests/avr/FixedPointCheck).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -94,7 +94,7 @@ ENDO_NOINLINE int32_t mulShift16(int32_t a, int32_t b) {
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
   // The unsigned 64-bit product's bytes 2..5 from the 8 x 8-bit products that reach them,
   // plus 2^15 for the rounding, then the two's-complement corrections of the C form below.
-  // firmware/checks/FixedPointCheck compares it with the 64-bit formula on the chip.
+  // tests/avr/FixedPointCheck compares it with the 64-bit formula on the chip.
   int32_t result;
   uint8_t byte1;
   uint8_t zero;

@@ -4,7 +4,7 @@
  * micrometres.
  *
  * The Uno's ATmega328P has no FPU: a float multiply costs 166 cycles, sinf 1,661 and atanf
- * 2,823 (firmware/bench/FloatCost), so the paper's mapping in float alone took 38,600 of the
+ * 2,823 (bench/avr/FloatCost), so the paper's mapping in float alone took 38,600 of the
  * 32,000 cycles a 2 ms pose may use. The pose path (mapping.h, actuation.h, the controller)
  * therefore computes in integers, on the host exactly as on the board, so the host's
  * prediction of the board's ticks is the board's own arithmetic. Float stays at the edges

@@ -1,4 +1,5 @@
-# The firmware (the Arduino library at the repository root) seen from CMake:
+# The firmware (the Arduino library at the repository root) seen from CMake, and its AVR
+# checks (this folder) and benchmarks (bench/avr):
 # - endo_firmware_host: src/endo/firmware/** and the v1.0 class built for the host against
 #   fake Arduino headers (tests/fake_arduino), for the tests in tests/firmware;
 # - CTest tests that build every example for the Uno with avr-g++ (scripts/avr-sketch.sh) and
@@ -39,13 +40,13 @@ if(ENDO_AVR_CHECKS)
     find_program(ENDO_SIMAVR simavr)
     set(bench_out ${CMAKE_CURRENT_BINARY_DIR}/avr/PoseBenchmark)
     add_test(NAME avr_build_PoseBenchmark COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh ${bench_out}
-      ${CMAKE_CURRENT_SOURCE_DIR}/bench/PoseBenchmark/PoseBenchmark.ino)
+      ${PROJECT_SOURCE_DIR}/bench/avr/PoseBenchmark/PoseBenchmark.ino)
     set_tests_properties(avr_build_PoseBenchmark PROPERTIES LABELS avr FIXTURES_SETUP avr_PoseBenchmark)
     # A variant robot's generated header (tests/CMakeLists.txt makes it with `endo
     # firmware-config` when test_firmware builds) compiles for the Uno.
     set(variant_out ${CMAKE_CURRENT_BINARY_DIR}/avr/VariantRobot)
     add_test(NAME avr_build_VariantRobot COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
-      ${variant_out} ${CMAKE_CURRENT_SOURCE_DIR}/checks/VariantRobot/VariantRobot.ino
+      ${variant_out} ${CMAKE_CURRENT_SOURCE_DIR}/VariantRobot/VariantRobot.ino
       -I${PROJECT_BINARY_DIR}/tests/generated)
     set_tests_properties(avr_build_VariantRobot PROPERTIES LABELS avr FIXTURES_SETUP avr_VariantRobot)
     # The benchmark is meant to run on a real Uno too: it must fit beside the bootloader.
@@ -81,7 +82,7 @@ if(ENDO_AVR_CHECKS)
       # against the 64-bit formulas, run on the simulated chip.
       set(check_out ${CMAKE_CURRENT_BINARY_DIR}/avr/FixedPointCheck)
       add_test(NAME avr_build_FixedPointCheck COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
-        ${check_out} ${CMAKE_CURRENT_SOURCE_DIR}/checks/FixedPointCheck/FixedPointCheck.ino)
+        ${check_out} ${CMAKE_CURRENT_SOURCE_DIR}/FixedPointCheck/FixedPointCheck.ino)
       set_tests_properties(avr_build_FixedPointCheck PROPERTIES LABELS avr
         FIXTURES_SETUP avr_FixedPointCheck)
       add_test(NAME avr_fixed_point_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-bench.sh
@@ -93,7 +94,7 @@ if(ENDO_AVR_CHECKS)
     endif()
     # Unit costs of soft float on the ATmega328P (docs/firmware.md, "Budgets"): kept building.
     add_test(NAME avr_build_FloatCost COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-sketch.sh
-      ${CMAKE_CURRENT_BINARY_DIR}/avr/FloatCost ${CMAKE_CURRENT_SOURCE_DIR}/bench/FloatCost/FloatCost.ino)
+      ${CMAKE_CURRENT_BINARY_DIR}/avr/FloatCost ${PROJECT_SOURCE_DIR}/bench/avr/FloatCost/FloatCost.ino)
     set_tests_properties(avr_build_FloatCost PROPERTIES LABELS avr)
     add_test(NAME avr_core_compile COMMAND ${PROJECT_SOURCE_DIR}/scripts/avr-core-size.sh
       ${CMAKE_CURRENT_BINARY_DIR}/avr/core-alone)

@@ -7,7 +7,7 @@
 // ("NAME mismatches: N of M"), then "done"; simavr exits when the sketch sleeps.
 #include <EndoContinuum.h>
 
-#include "../../bench/bench_support.h"
+#include "../../../bench/avr/bench_support.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Shared by the benchmark sketches in firmware/bench: how a benchmark ends.
+// Shared by the AVR benchmark and check sketches (bench/avr, tests/avr): how a benchmark ends.
 #ifndef ENDO_FIRMWARE_BENCH_SUPPORT_H
 #define ENDO_FIRMWARE_BENCH_SUPPORT_H
 
