@@ -13,8 +13,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "endo/host/protocol_client.hpp"
 #include "endo/host/robot_description.hpp"
-#include "endo/host/serial_port.hpp"
 #include "endo/twin/twin.hpp"
 
 namespace {
