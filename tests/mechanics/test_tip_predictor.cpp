@@ -147,7 +147,8 @@ TEST(TipPredictor, CcAndPccMatchTheirForwardKinematics) {
   pose.theta1_rad[2] = 3.0f, pose.theta2_rad[2] = 1.1f;
   TipPredictorOptions o;
   o.record_shape = true;
-  TipPredictor cc(d, ShapeModel::kConstantCurvature, o), pcc(d, ShapeModel::kPiecewiseConstantCurvature, o);
+  TipPredictor cc(d, ShapeModel::kConstantCurvature, o),
+      pcc(d, ShapeModel::kPiecewiseConstantCurvature, o);
   const TipPrediction a = cc.predictFromPose(pose, Mapping::kConstantCurvature);
   const TipPrediction b = pcc.predictFromPose(pose, Mapping::kConstantCurvature);
   ASSERT_TRUE(a.ok()) << a.message;
@@ -159,17 +160,16 @@ TEST(TipPredictor, CcAndPccMatchTheirForwardKinematics) {
   EXPECT_GT((a.tip.translation() - b.tip.translation()).norm(), 0.5);  // the models differ
 }
 
-TEST(TipPredictor, CosseratEqualsTheSolverWithTheRobotsGravity) {
-  RobotDescription d = endoLike(2);
-  d.gravity_direction[0] = 2.0, d.gravity_direction[1] = 0, d.gravity_direction[2] = 0;
+TEST(TipPredictor, CosseratEqualsTheSolverAndWarmStarts) {
+  const RobotDescription d = endoLike(2);
   TendonValues q;
   q(0, 1) = 1.5, q(1, 0) = 2.0;
   TipPredictor p(d, ShapeModel::kCosserat);
   const TipPrediction a = p.predictFromDisplacements(q);
   ASSERT_TRUE(a.ok()) << a.message;
   CosseratOptions o;
-  o.gravity_mps2 = Vec3(9.81, 0, 0);  // the direction, normalised, times |g|
   o.record_samples = false;
+  o.tendon_motion_sign = p.motionSign();
   const CosseratResult r = solveDisplacements(d, q, o);
   ASSERT_TRUE(r.ok());
   EXPECT_LT((a.tip.translation() - r.frames.tip.translation()).norm(), 1e-7);

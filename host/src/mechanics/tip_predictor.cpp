@@ -28,14 +28,8 @@ TipPrediction invalid(const std::string& message) {
 TipPredictor::TipPredictor(RobotDescription desc, ShapeModel model, TipPredictorOptions options)
     : desc_(std::move(desc)), model_(model), options_(std::move(options)) {
   cosserat_ = options_.cosserat;
-  if (options_.use_robot_gravity) {
-    // The robot file states gravity in the base frame: solve in the base frame.
-    Eigen::Vector3d g(desc_.gravity_direction[0], desc_.gravity_direction[1],
-                      desc_.gravity_direction[2]);
-    const double norm = g.norm();
-    cosserat_.gravity_mps2 =
-        norm > 0.0 ? Eigen::Vector3d(options_.gravity_mps2_magnitude / norm * g) : g;
-    cosserat_.base_rotation = Eigen::Matrix3d::Identity();
+  if (model_ == ShapeModel::kCosserat && validateForCosserat(desc_).empty()) {
+    cosserat_model_ = buildCosseratModel(desc_);
   }
   cosserat_.record_samples = options_.record_shape;
 }
@@ -109,7 +103,9 @@ TipPrediction TipPredictor::predictCc(const TendonValues& displacements_mm) cons
 TipPrediction TipPredictor::predictCosserat(const TendonValues& displacements_mm) {
   CosseratOptions options = cosserat_;
   options.tendon_motion_sign = motion_sign_;
-  const CosseratResult r = solveDisplacements(desc_, displacements_mm, options, &warm_);
+  const std::string bad = validateForCosserat(desc_);
+  if (!bad.empty()) return invalid(bad);
+  const CosseratResult r = solveDisplacements(cosserat_model_, displacements_mm, options, &warm_);
   TipPrediction p;
   p.status = r.status;
   p.message = r.message;

@@ -37,6 +37,7 @@
 
 #include "endo/core/robot_config.h"
 #include "endo/host/kinematics.hpp"
+#include "endo/host/mechanics/cosserat_model.hpp"
 #include "endo/host/robot_description.hpp"
 
 namespace endo::host::mechanics {
@@ -143,18 +144,6 @@ struct CosseratResult {
 };
 
 /**
- * Checks that a description can be solved (counts, positive lengths and stiffness).
- * @return empty string when usable, otherwise "FIELD: what is wrong".
- */
-std::string validateForCosserat(const RobotDescription& desc);
-
-/**
- * Rest (straight, unloaded) path length of tendon `tendon` of segment `segment`: the sum of
- * the lengths of segments 0..segment, mm.
- */
-double restTendonLength_mm(const RobotDescription& desc, int segment);
-
-/**
  * Static shape for given tendon tensions (N, negative values rejected).
  * Shooting on the base moment (3 unknowns; the base force is the sum of the external loads),
  * Newton with a finite-difference Jacobian, Broyden updates when warm.
@@ -179,6 +168,26 @@ double restTendonLength_mm(const RobotDescription& desc, int segment);
  * @param warm            optional in/out warm start (updated only on success)
  */
 [[nodiscard]] CosseratResult solveDisplacements(const RobotDescription& desc,
+                                                const TendonValues& displacements_mm,
+                                                const CosseratOptions& options,
+                                                CosseratWarmStart* warm = nullptr);
+
+/**
+ * Tension drive on a model built (and possibly perturbed) by the caller: the same solve as the
+ * description overload, which is buildCosseratModel() followed by this. Tensions are those at
+ * the base plate (the servo side of any friction).
+ */
+[[nodiscard]] CosseratResult solveTensions(const CosseratModel& model,
+                                           const TendonValues& tensions_N,
+                                           const CosseratOptions& options,
+                                           CosseratWarmStart* warm = nullptr);
+
+/**
+ * Displacement drive on a model built (and possibly perturbed) by the caller. Each tendon's
+ * effective pull is the commanded displacement plus its zero offset and pretension pull; its
+ * own stretch (stretch_mm_per_N times its tension) lengthens it.
+ */
+[[nodiscard]] CosseratResult solveDisplacements(const CosseratModel& model,
                                                 const TendonValues& displacements_mm,
                                                 const CosseratOptions& options,
                                                 CosseratWarmStart* warm = nullptr);

@@ -32,14 +32,9 @@ using endo::host::ShapeModel;
 
 /// Options of a TipPredictor.
 struct TipPredictorOptions {
-  /// Loads, discretisation and tolerances of the Cosserat solve. Its gravity_mps2 is replaced
-  /// by gravity_mps2_magnitude along the robot file's gravity direction when
-  /// use_robot_gravity is set (the default), with base_rotation the identity.
+  /// Loads, discretisation and tolerances of the Cosserat solve (gravity in the world frame;
+  /// the robot file's gravity direction mounts the base, see CosseratModel::mounting).
   CosseratOptions cosserat;
-  /// Use RobotDescription::gravity_direction (base frame) for the Cosserat solve.
-  bool use_robot_gravity = true;
-  /// |g| used with the robot's gravity direction, m/s^2 (0: no gravity).
-  double gravity_mps2_magnitude = 9.81;
   /// Fill TipPrediction::shape (every disc frame), not only the tip.
   bool record_shape = false;
 };
@@ -105,7 +100,8 @@ class TipPredictor {
   RobotDescription desc_;
   ShapeModel model_;
   TipPredictorOptions options_;
-  CosseratOptions cosserat_;  // options_.cosserat with the robot's gravity applied
+  CosseratModel cosserat_model_;  // built once: a fitter builds one predictor per perturbation
+  CosseratOptions cosserat_;
   CosseratWarmStart warm_;
   TendonValues last_command_mm_;
   TendonValues motion_sign_;
