@@ -103,3 +103,16 @@ endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot}
 endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
   MATCH "kEndoRobot")
 endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")
+# Displacement-driven fk and the batch predictor (calmodel).
+endo_cli_test(fk_displacements ARGS fk --model cosserat --displacements 2 0 0 0 0 1 0 0 0 0 0 3
+  MATCH "tip +23.07[0-9] +-12.60[0-9] +145.37[0-9]")
+endo_cli_test(fk_displacements_cc ARGS fk --displacements 2 0 -2 0 2 0 -2 0 2 0 -2 0 MATCH "tip +44.559 +0.000")
+endo_cli_test(fk_displacements_count FAIL EXIT 64 ARGS fk --displacements 1 2 3 MATCH "one value per tendon")
+set(predict_in ${CMAKE_CURRENT_BINARY_DIR}/predict_commands.csv)
+file(WRITE ${predict_in} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg,label\n0,30,90,20,180,40,a\n")
+set(predict_bad ${CMAKE_CURRENT_BINARY_DIR}/predict_bad.csv)
+file(WRITE ${predict_bad} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg\n0,30,90,20,180,x\n")
+endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
+endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
+  MATCH "predict_bad.csv:2:16: column theta2_s3_deg: not a finite number")

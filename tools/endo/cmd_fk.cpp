@@ -1,4 +1,5 @@
 // endo fk: forward kinematics of one configuration: disc frames and tip, text or JSON.
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -6,6 +7,7 @@
 #include "common.hpp"
 #include "endo/core/actuation.h"
 #include "endo/host/kinematics.hpp"
+#include "endo/host/mechanics/cc_inverse.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/mechanics/pcc.hpp"
 #include <fstream>
@@ -33,6 +35,7 @@ struct FkArgs {
   bool no_gravity = false;
   std::vector<double> gravity;     // m/s^2, world frame
   std::vector<double> tensions;    // N, segment by segment, tendon by tendon
+  std::vector<double> displacements;  // mm, segment by segment, tendon by tendon
   std::vector<double> tip_force;   // N
   std::vector<double> tip_moment;  // N mm
   std::string csv_path;
@@ -65,19 +68,59 @@ void writeFramesCsv(const host::SpineFrames& frames, const std::string& path) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
+// One value per tendon, segment by segment, base first (--tensions, --displacements).
+mechanics::TendonValues perTendon(const host::RobotDescription& robot, const std::vector<double>& values,
+                                  const char* option, const char* unit) {
+  int total = 0;
+  for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
+  if (static_cast<int>(values.size()) != total) {
+    throw UsageError(std::string(option) + " needs one value per tendon (" + std::to_string(total) + ", " + unit +
+                     "), segment by segment, base first; got " + std::to_string(values.size()));
+  }
+  mechanics::TendonValues out;
+  int n = 0;
+  for (int i = 0; i < robot.segmentCount(); ++i)
+    for (int k = 0; k < robot.core.segments[i].tendon_count; ++k) {
+      if (!std::isfinite(values[n])) throw UsageError(std::string(option) + ": values must be finite");
+      out(i, k) = values[n++];
+    }
+  return out;
+}
+
 void runFk(const FkArgs& args) {
   const host::RobotDescription robot = loadRobot(args.robot_path);
   const bool by_tension = !args.tensions.empty();
+  const bool by_displacement = !args.displacements.empty();
   if (by_tension && args.model != "cosserat") {
     throw UsageError("--tensions drives the Cosserat model: add --model cosserat");
   }
-  if (!by_tension && (args.theta1.empty() || args.theta2.empty())) {
-    throw UsageError("give the configuration (--theta1 and --theta2) or, with --model cosserat, --tensions");
+  if (by_tension && by_displacement) throw UsageError("give --tensions or --displacements, not both");
+  if ((by_tension || by_displacement) && (!args.theta1.empty() || !args.theta2.empty())) {
+    throw UsageError("--theta1/--theta2 and --tensions/--displacements are different commands: give one");
   }
-  const Pose pose = by_tension ? straightPose() : poseFromAngles(robot, args.theta1, args.theta2, args.radians);
+  if (!by_tension && !by_displacement && (args.theta1.empty() || args.theta2.empty())) {
+    throw UsageError(
+        "give the configuration (--theta1 and --theta2), the tendon displacements (--displacements) or, with "
+        "--model cosserat, --tensions");
+  }
+  mechanics::TendonValues displacements;
+  Pose pose = straightPose();
+  if (by_displacement) {
+    displacements = perTendon(robot, args.displacements, "--displacements", "mm");
+    // CC and PCC: the configuration the pulls mean (the inverse of the CC mapping, with slack).
+    if (args.model != "cosserat") pose = mechanics::ccPoseFromDisplacements(robot, displacements).pose;
+  } else if (!by_tension) {
+    pose = poseFromAngles(robot, args.theta1, args.theta2, args.radians);
+  }
   const Mapping mapping = parseMapping(args.mapping.empty() ? robot.default_mapping : args.mapping);
   TendonPulls pulls{};
-  tendonPulls(mapping, robot.core, pose, pulls);
+  if (by_displacement) {
+    for (int i = 0; i < robot.segmentCount(); ++i)
+      for (int k = 0; k < robot.core.segments[i].tendon_count; ++k)
+        pulls.pull_mm[i][k] = static_cast<float>(displacements(i, k));
+  } else {
+    tendonPulls(mapping, robot.core, pose, pulls);
+  }
   ServoTargets servos{};
   pullsToServoTargets(robot.core, pulls, servos);
 
@@ -94,17 +137,10 @@ void runFk(const FkArgs& args) {
     if (!args.tip_force.empty()) options.tip_force_N = vector3(args.tip_force, "--tip-force");
     if (!args.tip_moment.empty()) options.tip_moment_Nmm = vector3(args.tip_moment, "--tip-moment");
     if (by_tension) {
-      int total = 0;
-      for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
-      if (static_cast<int>(args.tensions.size()) != total) {
-        throw UsageError("--tensions needs one value per tendon (" + std::to_string(total) +
-                                    "), segment by segment, base first");
-      }
-      mechanics::TendonValues tensions;
-      int n = 0;
-      for (int i = 0; i < robot.segmentCount(); ++i)
-        for (int k = 0; k < robot.core.segments[i].tendon_count; ++k) tensions(i, k) = args.tensions[n++];
-      model.result = mechanics::solveTensions(robot, tensions, options);
+      model.result = mechanics::solveTensions(robot, perTendon(robot, args.tensions, "--tensions", "N"), options);
+    } else if (by_displacement) {
+      // The displacements as given (a servo's clamp is the caller's business here).
+      model.result = mechanics::solveDisplacements(robot, displacements, options);
     } else {
       // Drive the rod with what the servos really set: the pulls of the clamped angles.
       TendonPulls achieved{};
@@ -206,6 +242,10 @@ void addFkCommand(CLI::App& app) {
       ->check(CLI::IsMember({"cc", "pcc", "cosserat"}))
       ->capture_default_str();
   cmd->add_option("--tensions", args->tensions, "Cosserat: drive by tendon tensions instead (N, every tendon, segment by segment)")
+      ->expected(1, 48);
+  cmd->add_option("--displacements", args->displacements,
+                  "Drive by tendon displacements instead (mm, positive = pulled in, every tendon, segment by "
+                  "segment, base first); cc and pcc recover the configuration by inverting the CC mapping")
       ->expected(1, 48);
   cmd->add_flag("--no-gravity", args->no_gravity, "Cosserat: no gravity");
   cmd->add_option("--gravity", args->gravity, "Cosserat: gravity vector in m/s^2 (default 0 0 -9.81)")->expected(3);

@@ -15,5 +15,6 @@ void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
+void addPredictCommand(CLI::App& app);
 
 }  // namespace endo::tool

@@ -37,6 +37,7 @@ int run(int argc, char** argv) {
   addFirmwareConfigCommand(app);
   addWorkspaceCommand(app);
   addSerialCommands(app);
+  addPredictCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
