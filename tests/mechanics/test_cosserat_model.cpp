@@ -6,6 +6,7 @@
 
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/mechanics/cosserat_model.hpp"
+#include "endo/host/workspace.hpp"
 #include "test_robot.hpp"
 
 namespace endo::host::mechanics {
@@ -213,6 +214,29 @@ TEST(CosseratModel, PerturbedModelsAreValidated) {
   const CosseratResult r = solveTensions(m, TendonValues{}, CosseratOptions{});
   EXPECT_EQ(r.status, SolveStatus::kInvalidInput);
   EXPECT_NE(r.message.find("segments[0].kse, kbt"), std::string::npos) << r.message;
+}
+
+// The paper mapping's compounded pulls along the workspace sequence, warm-started as
+// `endo workspace` runs them: before the continuation in the load, motion 40 and 203 others of
+// the 1728 ended in "no convergence in 60 iterations"; the first 120 motions must all solve.
+TEST(CosseratModel, PaperMappingWorkspaceMotionsAllConverge) {
+  const RobotDescription d = loadRobotDescription(defaultRobotPath());
+  ExplorationOptions options;
+  options.model = ShapeModel::kCosserat;
+  options.mapping = Mapping::kPaper;
+  CosseratWarmStart warm;
+  int solved = 0, skipped = 0;
+  for (long i = 0; i < 120; ++i) {
+    const WorkspaceSample s = evaluatePose(d, explorationPose(d.core, options, i), options, &warm);
+    if (s.below_base) {
+      ++skipped;
+      continue;
+    }
+    EXPECT_TRUE(s.solved) << "motion " << i << ": " << s.solve_message;
+    solved += s.solved;
+  }
+  EXPECT_GT(solved, 100);
+  EXPECT_LT(skipped, 20);
 }
 
 }  // namespace

@@ -364,6 +364,65 @@ CosseratResult solve(const Problem& pb, const Model& model, Eigen::VectorXd x0,
   return result;
 }
 
+// Continuation in the load when Newton fails on the full command (large compounded pulls of
+// the paper mapping, far from the warm start): the pulls are scaled by lambda from 0 to 1, each
+// stage warm-started from the last, halving the step when a stage fails (down to 1/1024).
+// Every stage is an equilibrium of its own pulls, so the path follows the physical branch.
+CosseratResult continuation(const Problem& pb, const Model& model, const CosseratOptions& options,
+                            CosseratWarmStart* warm, const CosseratResult& direct) {
+  CosseratWarmStart stage_warm;
+  int iterations = direct.iterations, integrations = direct.integrations,
+      jacobians = direct.jacobians;
+  double lambda = 0, step = 0.25;
+  CosseratOptions stage_options = options;
+  stage_options.record_samples = false;
+  CosseratResult last = direct;
+  while (lambda < 1.0) {
+    const double next = std::min(1.0, lambda + step);
+    Problem stage = pb;
+    for (int i = 0; i < model.tendon_count; ++i) {
+      const double rest = model.tendons[i].rest_length_mm;
+      stage.cmd_length_mm[i] = rest - next * (rest - pb.cmd_length_mm[i]);
+    }
+    Eigen::VectorXd x0(3 + model.tendon_count);
+    x0.head<3>() = detail::straightBaseMoment(model);
+    x0.tail(model.tendon_count).setZero();
+    const Eigen::MatrixXd* jf = nullptr;
+    if (stage_warm.valid) {
+      x0 = stage_warm.unknowns;
+      jf = &stage_warm.jacobian;
+    }
+    CosseratWarmStart attempt = stage_warm;
+    const bool final_stage = next >= 1.0;
+    last = solve(stage, model, x0, jf, final_stage ? options : stage_options, &attempt);
+    iterations += last.iterations;
+    integrations += last.integrations;
+    jacobians += last.jacobians;
+    if (last.ok()) {
+      lambda = next;
+      stage_warm = attempt;
+      step = std::min(0.5, 2.0 * step);
+    } else {
+      step *= 0.5;
+      if (step < 1.0 / 1024.0) break;
+    }
+  }
+  if (!last.ok()) {
+    CosseratResult failed = direct;
+    failed.message += fmt("; continuation in the load stalled at %.3g of the command", lambda);
+    failed.iterations = iterations;
+    failed.integrations = integrations;
+    failed.jacobians = jacobians;
+    return failed;
+  }
+  last.iterations = iterations;
+  last.integrations = integrations;
+  last.jacobians = jacobians;
+  last.message += " (continuation in the load)";
+  if (warm) *warm = stage_warm;
+  return last;
+}
+
 }  // namespace
 
 TendonValues fromPulls(const TendonPulls& pulls) {
@@ -479,7 +538,9 @@ CosseratResult solveDisplacements(const CosseratModel& params, const TendonValue
     x0 = warm->unknowns;
     if (warm->displacement && warm->jacobian.rows() == x0.size()) warm_jf = &warm->jacobian;
   }
-  return solve(pb, model, x0, warm_jf, options, warm);
+  CosseratResult direct = solve(pb, model, x0, warm_jf, options, warm);
+  if (direct.ok()) return direct;
+  return continuation(pb, model, options, warm, direct);
 }
 
 CosseratResult solveDisplacements(const RobotDescription& desc, const TendonPulls& displacements_mm,
