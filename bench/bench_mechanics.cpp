@@ -9,8 +9,10 @@
 #include <vector>
 
 #include "endo/core/mapping.h"
+#include "endo/host/mechanics/cc_inverse.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/mechanics/pcc.hpp"
+#include "endo/host/mechanics/tip_predictor.hpp"
 #include "endo/host/robot_description.hpp"
 
 namespace {
@@ -208,6 +210,44 @@ void BM_PccWorkspace1728(benchmark::State& state) {
       1728.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PccWorkspace1728)->Unit(benchmark::kMicrosecond);
+
+// Constant curvature from tendon displacements (the calibration's fast baseline), over the
+// workspace's CC pulls.
+void BM_CcFromDisplacements(benchmark::State& state) {
+  const std::vector<endo::TendonPulls> poses = workspacePulls();
+  std::vector<TendonValues> values;
+  for (const endo::TendonPulls& p : poses) values.push_back(fromPulls(p));
+  size_t n = 0;
+  for (auto _ : state) {
+    CcInverse inv = ccPoseFromDisplacements(robot(), values[n++ % values.size()]);
+    benchmark::DoNotOptimize(inv.pose);
+  }
+}
+BENCHMARK(BM_CcFromDisplacements)->Unit(benchmark::kMicrosecond);
+
+// The predictor along the same smooth trajectory as BM_DisplacementsWarmTrajectory (its
+// CosseratModel is built once, not per solve).
+void BM_PredictorCosseratTrajectory(benchmark::State& state) {
+  TipPredictorOptions options;
+  options.cosserat = fastOptions();
+  TipPredictor predictor(robot(), endo::host::ShapeModel::kCosserat, options);
+  long n = 0, fail = 0;
+  for (auto _ : state) {
+    const double k = static_cast<double>(n % 180);
+    const double theta2 = (k < 90 ? k : 180 - k) * M_PI / 180;
+    endo::Pose pose = endo::straightPose();
+    for (int i = 0; i < 3; ++i) {
+      pose.theta1_rad[i] = static_cast<float>(0.3 * i + 0.01 * static_cast<double>(n % 600));
+      pose.theta2_rad[i] = static_cast<float>(theta2);
+    }
+    TipPrediction p = predictor.predictFromPose(pose, endo::Mapping::kConstantCurvature);
+    benchmark::DoNotOptimize(p.tip);
+    ++n;
+    fail += !p.ok();
+  }
+  state.counters["failures"] = static_cast<double>(fail);
+}
+BENCHMARK(BM_PredictorCosseratTrajectory)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
