@@ -153,3 +153,16 @@ set_tests_properties(cli_fk_json_degrees PROPERTIES FAIL_REGULAR_EXPRESSION "_ra
 endo_cli_test(fk_one_disc_finite ARGS fk --robot ${variants}/one_disc.toml --theta1 45 90 270 --theta2 90 90 90 --json
   MATCH "\"tip\"")
 set_tests_properties(cli_fk_one_disc_finite PROPERTIES FAIL_REGULAR_EXPRESSION "nan|inf|NaN")
+# Displacement-driven fk and the batch predictor (calmodel).
+endo_cli_test(fk_displacements ARGS fk --model cosserat --displacements 2 0 0 0 0 1 0 0 0 0 0 3
+  MATCH "tip +23.07[0-9] +-12.60[0-9] +145.37[0-9]")
+endo_cli_test(fk_displacements_cc ARGS fk --displacements 2 0 -2 0 2 0 -2 0 2 0 -2 0 MATCH "tip +44.559 +0.000")
+endo_cli_test(fk_displacements_count FAIL EXIT 64 ARGS fk --displacements 1 2 3 MATCH "one value per tendon")
+set(predict_in ${CMAKE_CURRENT_BINARY_DIR}/predict_commands.csv)
+file(WRITE ${predict_in} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg,label\n0,30,90,20,180,40,a\n")
+set(predict_bad ${CMAKE_CURRENT_BINARY_DIR}/predict_bad.csv)
+file(WRITE ${predict_bad} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg\n0,30,90,20,180,x\n")
+endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
+endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
+  MATCH "predict_bad.csv:2:16: column theta2_s3_deg: not a finite number")

@@ -1,4 +1,5 @@
 // endo fk: forward kinematics of one configuration: disc frames and tip, text or JSON.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "endo/core/actuation.h"
 #include "endo/core/angles.h"
 #include "endo/host/kinematics.hpp"
+#include "endo/host/mechanics/cc_inverse.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/mechanics/pcc.hpp"
 
@@ -36,6 +38,7 @@ struct FkArgs {
   bool no_gravity = false;
   std::vector<double> gravity;     // m/s^2, world frame
   std::vector<double> tensions;    // N, segment by segment, tendon by tendon
+  std::vector<double> displacements;  // mm, segment by segment, tendon by tendon
   std::vector<double> tip_force;   // N
   std::vector<double> tip_moment;  // N mm
   std::string csv_path;
@@ -69,6 +72,28 @@ void writeFramesCsv(const host::SpineFrames& frames, const std::string& path) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
+// One value per tendon, segment by segment, base first (--tensions, --displacements).
+mechanics::TendonValues perTendon(const host::RobotDescription& robot,
+                                  const std::vector<double>& values, const char* option,
+                                  const char* unit) {
+  int total = 0;
+  for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
+  if (static_cast<int>(values.size()) != total) {
+    throw UsageError(std::string(option) + " needs one value per tendon (" +
+                     std::to_string(total) + ", " + unit +
+                     "), segment by segment, base first; got " + std::to_string(values.size()));
+  }
+  mechanics::TendonValues out;
+  int n = 0;
+  for (int i = 0; i < robot.segmentCount(); ++i)
+    for (int k = 0; k < robot.core.segments[i].tendon_count; ++k) {
+      if (!std::isfinite(values[n]))
+        throw UsageError(std::string(option) + ": values must be finite");
+      out(i, k) = values[n++];
+    }
+  return out;
+}
+
 // A bend the firmware refuses (`out of range`): below 0 or beyond the segment's max_bend_deg,
 // with the firmware's tolerance of one binary-angle unit. Refused like the firmware, naming
 // the field, or clamped to the limit when the user asks for it (--clamp).
@@ -99,18 +124,12 @@ mechanics::CosseratResult solveCosserat(const host::RobotDescription& robot, con
   if (!args.tip_moment.empty()) options.tip_moment_Nmm = vector3(args.tip_moment, "--tip-moment");
   mechanics::CosseratResult result;
   if (!args.tensions.empty()) {
-    int total = 0;
-    for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
-    if (static_cast<int>(args.tensions.size()) != total) {
-      throw UsageError("--tensions needs one value per tendon (" + std::to_string(total) +
-                       "), segment by segment, base first");
-    }
-    mechanics::TendonValues tensions;
-    int n = 0;
-    for (int i = 0; i < robot.segmentCount(); ++i)
-      for (int k = 0; k < robot.core.segments[i].tendon_count; ++k)
-        tensions(i, k) = args.tensions[n++];
-    result = mechanics::solveTensions(robot, tensions, options);
+    result = mechanics::solveTensions(robot, perTendon(robot, args.tensions, "--tensions", "N"),
+                                      options);
+  } else if (!args.displacements.empty()) {
+    // The displacements as given (a servo's clamp is the caller's business here).
+    result = mechanics::solveDisplacements(
+        robot, perTendon(robot, args.displacements, "--displacements", "mm"), options);
   } else {
     // Drive the rod with what the servos really set: the pulls of the clamped angles.
     TendonPulls achieved{};
@@ -138,21 +157,42 @@ struct FkResult {
 
 FkResult computeFk(const host::RobotDescription& robot, const FkArgs& args) {
   const bool by_tension = !args.tensions.empty();
+  const bool by_displacement = !args.displacements.empty();
   if (by_tension && args.model != "cosserat") {
     throw UsageError("--tensions drives the Cosserat model: add --model cosserat");
   }
-  if (!by_tension && (args.theta1.empty() || args.theta2.empty())) {
+  if (by_tension && by_displacement) {
+    throw UsageError("give --tensions or --displacements, not both");
+  }
+  if ((by_tension || by_displacement) && (!args.theta1.empty() || !args.theta2.empty())) {
     throw UsageError(
-        "give the configuration (--theta1 and --theta2) or, with --model cosserat, --tensions");
+        "--theta1/--theta2 and --tensions/--displacements are different commands: give one");
+  }
+  if (!by_tension && !by_displacement && (args.theta1.empty() || args.theta2.empty())) {
+    throw UsageError(
+        "give the configuration (--theta1 and --theta2), the tendon displacements "
+        "(--displacements) or, with --model cosserat, --tensions");
   }
   FkResult r;
-  r.pose =
-      by_tension ? straightPose() : poseFromAngles(robot, args.theta1, args.theta2, args.radians);
-  checkBends(robot, args.clamp, r.pose);
+  r.pose = straightPose();
   r.mapping = parseMapping(args.mapping.empty() ? robot.default_mapping : args.mapping);
-  if (tendonPulls(r.mapping, robot.core, r.pose, r.pulls) != MappingStatus::kOk) {
-    throw std::runtime_error(std::string("the ") + mappingName(r.mapping) +
-                             " mapping cannot drive this robot");
+  if (by_displacement) {
+    const mechanics::TendonValues displacements =
+        perTendon(robot, args.displacements, "--displacements", "mm");
+    // CC and PCC: the configuration the pulls mean (the inverse of the CC mapping, with slack).
+    if (args.model != "cosserat") {
+      r.pose = mechanics::ccPoseFromDisplacements(robot, displacements).pose;
+    }
+    for (int i = 0; i < robot.segmentCount(); ++i)
+      for (int k = 0; k < robot.core.segments[i].tendon_count; ++k)
+        r.pulls.pull_mm[i][k] = static_cast<float>(displacements(i, k));
+  } else {
+    if (!by_tension) r.pose = poseFromAngles(robot, args.theta1, args.theta2, args.radians);
+    checkBends(robot, args.clamp, r.pose);
+    if (tendonPulls(r.mapping, robot.core, r.pose, r.pulls) != MappingStatus::kOk) {
+      throw std::runtime_error(std::string("the ") + mappingName(r.mapping) +
+                               " mapping cannot drive this robot");
+    }
   }
   pullsToServoTargets(robot.core, r.pulls, r.servos);
   if (args.model == "cc") {
@@ -320,6 +360,11 @@ void addFkCommand(CLI::App& app) {
   cmd->add_option(
          "--tensions", args->tensions,
          "Cosserat: drive by tendon tensions instead (N, every tendon, segment by segment)")
+      ->expected(1, 48);
+  cmd->add_option("--displacements", args->displacements,
+                  "Drive by tendon displacements instead (mm, positive = pulled in, every tendon, "
+                  "segment by segment, base first); cc and pcc recover the configuration by "
+                  "inverting the CC mapping")
       ->expected(1, 48);
   cmd->add_flag("--no-gravity", args->no_gravity, "Cosserat: no gravity");
   cmd->add_option("--gravity", args->gravity,
