@@ -111,3 +111,9 @@ endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot}
 endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
   MATCH "kEndoRobot")
 endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")
+# endo ik: a solve, an unreachable target (exit 1, naming the nearest point), bad input.
+endo_cli_test(ik_solve ARGS ik --to 40 20 120 MATCH "solved: error.*command: pose")
+endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"status\": \"ok\"")
+endo_cli_test(ik_unreachable FAIL ARGS ik --to 0 0 170 MATCH "unreachable: nearest reachable point \\(0.000, 0.000, 150.000\\) mm at 20.000 mm")
+endo_cli_test(ik_from_wrong_count FAIL ARGS ik --to 0 0 140 --from 0 10 MATCH "--from takes theta1 theta2")
+endo_cli_test(ik_gravity_needs_cosserat FAIL ARGS ik --to 0 0 140 --no-gravity MATCH "need --model cosserat")

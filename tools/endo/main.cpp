@@ -38,6 +38,7 @@ int run(int argc, char** argv) {
   addWorkspaceCommand(app);
   addSerialCommands(app);
   addEvaluateCommand(app);
+  addIkCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {

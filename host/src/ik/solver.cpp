@@ -6,8 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <memory>
 #include <random>
 #include <stdexcept>
+#include <utility>
+
+#include "endo/host/kinematics.hpp"
 
 namespace endo::host::ik {
 
@@ -23,6 +28,40 @@ void across(const Eigen::Vector3d& d, Eigen::Vector3d& u, Eigen::Vector3d& v) {
       std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   u = d.cross(helper).normalized();
   v = d.cross(u);
+}
+
+constexpr int kSampledStarts = 4;
+constexpr int kSamples = 4096;
+
+// The feasible sampled configurations whose constant-curvature tips are nearest the target.
+std::vector<Eigen::VectorXd> nearestSampledStarts(const RobotConfig& robot,
+                                                  const ConstraintOptions& rules,
+                                                  const Eigen::Vector3d& target, unsigned seed) {
+  std::mt19937 rng(seed ^ 0x9e3779b9u);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Pose> poses(kSamples, straightPose());
+  for (Pose& pose : poses) {
+    for (int s = 0; s < robot.segment_count; ++s) {
+      pose.theta1_rad[s] = static_cast<float>(2 * kPi * unit(rng));
+      pose.theta2_rad[s] =
+          static_cast<float>(std::sqrt(unit(rng)) * robot.segments[s].max_bend_rad);
+    }
+  }
+  std::vector<double> xyz(3 * poses.size());
+  tipPositions(robot, poses.data(), poses.size(), xyz.data());
+  std::vector<std::pair<double, int>> order(poses.size());
+  for (size_t k = 0; k < poses.size(); ++k) {
+    order[k] = {
+        (Eigen::Vector3d(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]) - target).squaredNorm(),
+        static_cast<int>(k)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<Eigen::VectorXd> starts;
+  for (size_t k = 0; k < order.size() && starts.size() < static_cast<size_t>(kSampledStarts); ++k) {
+    const Pose& pose = poses[static_cast<size_t>(order[k].second)];
+    if (checkCommand(robot, pose, rules).feasible) starts.push_back(bendingFromPose(robot, pose));
+  }
+  return starts;
 }
 
 }  // namespace
@@ -397,7 +436,7 @@ IkResult IkSolver::solveFrom(const IkTarget& target, const Eigen::VectorXd& x0) 
       warm_valid_ = true;
       return candidate;
     }
-    if (feasible && local.stationary) {
+    if (feasible) {
       const double error = candidate.position_error_mm +
                            options_.direction_weight_mm * candidate.direction_error_rad;
       const double best = nearest_result.position_error_mm +
@@ -407,8 +446,6 @@ IkResult IkSolver::solveFrom(const IkTarget& target, const Eigen::VectorXd& x0) 
         nearest = local;
         nearest_result = candidate;
       }
-    } else if (feasible && !local.on_target && last_failure.empty()) {
-      last_failure = "did not converge";
     }
   }
   char text[400];
@@ -491,21 +528,36 @@ IkSolver makeBendingSolver(const RobotConfig& robot, std::unique_ptr<TipModel> m
     return result.report.feasible;
   };
   const unsigned seed = options.seed;
-  space.start = [robot, seed](int i, const IkTarget& target) {
+  // Starts near the target from a dense sample of feasible configurations (batch FK), for the
+  // minimum-distance problem of unreachable targets and for hard reachable ones; computed
+  // once per target, only when the heuristic starts have failed.
+  struct Sampled {
+    Eigen::Vector3d target = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    std::vector<Eigen::VectorXd> starts;
+  };
+  auto sampled = std::make_shared<Sampled>();
+  space.start = [robot, seed, rules, sampled](int i, const IkTarget& target) {
     const int n = robot.segment_count;
     Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
     const double azimuth = std::atan2(target.position_mm.y(), target.position_mm.x());
-    if (i < 8) {
+    if (i < 4) {
       // Heuristics: every segment bent towards the target's azimuth by a fraction of its
-      // range (C shapes), then S shapes with the distal segments bent back.
-      const double fraction = 0.15 + 0.25 * (i % 4);
+      // range (C shapes).
+      const double fraction = 0.15 + 0.25 * i;
       for (int s = 0; s < n; ++s) {
-        const double direction = (i >= 4 && s > 0 && s % 2 == 1) ? azimuth + kPi : azimuth;
         const double bend = fraction * robot.segments[s].max_bend_rad;
-        x[2 * s] = bend * std::cos(direction);
-        x[2 * s + 1] = bend * std::sin(direction);
+        x[2 * s] = bend * std::cos(azimuth);
+        x[2 * s + 1] = bend * std::sin(azimuth);
       }
       return x;
+    }
+    if (i < 4 + kSampledStarts) {
+      if (!(sampled->target == target.position_mm)) {
+        sampled->target = target.position_mm;
+        sampled->starts = nearestSampledStarts(robot, rules, target.position_mm, seed);
+      }
+      const size_t k = static_cast<size_t>(i - 4);
+      if (k < sampled->starts.size()) return sampled->starts[k];
     }
     std::mt19937 rng(seed + static_cast<unsigned>(i) * 7919u);
     std::uniform_real_distribution<double> unit(0.0, 1.0);

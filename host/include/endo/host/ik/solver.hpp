@@ -12,8 +12,9 @@
  * A solve ends in one of three ways, never silently:
  * - kOk: the model's tip is within the tolerances and the command passes checkCommand() with
  *   the board's arithmetic (servo limits, slack, base plane, bending bounds);
- * - kUnreachable: every start ended at a stationary point of the distance; `nearest_mm` is the
- *   closest feasible tip found and `nearest_distance_mm` its distance;
+ * - kUnreachable: no start reached the target; `nearest_mm` is the closest feasible tip found
+ *   (the minimum-distance problem: the same iteration from every start, among them the
+ *   nearest of 4096 sampled feasible configurations) and `nearest_distance_mm` its distance;
  * - kFailed: the solver could not decide (no start converged nor became stationary, or the
  *   model failed); `message` says why. Neither of the last two is an answer.
  */
@@ -61,7 +62,7 @@ struct IkOptions {
   double direction_weight_mm = 50;        ///< mm of position error worth 1 rad of direction
   int max_iterations = 60;                ///< per start
   int goal_iterations = 12;               ///< extra iterations for the goal once on target
-  int max_starts = 32;                    ///< cold solves: starts tried before giving up
+  int max_starts = 16;                    ///< cold solves: starts tried before giving up
   unsigned seed = 12345;                  ///< random starts are reproducible
   double constraint_margin_mm = 0.02;     ///< constraints are kept this far inside
   double activation_mm = 1.0;             ///< constraints closer than this are watched
