@@ -166,3 +166,9 @@ endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
   --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
 endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
   MATCH "predict_bad.csv:2:16: column theta2_s3_deg: not a finite number")
+# endo ik: a solve, an unreachable target (exit 1, naming the nearest point), bad input.
+endo_cli_test(ik_solve ARGS ik --to 40 20 120 MATCH "solved: error.*command: pose")
+endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"status\": \"ok\"")
+endo_cli_test(ik_unreachable FAIL ARGS ik --to 0 0 170 MATCH "unreachable: nearest reachable point \\(0.000, 0.000, 150.000\\) mm at 20.000 mm")
+endo_cli_test(ik_from_wrong_count FAIL ARGS ik --to 0 0 140 --from 0 10 MATCH "--from takes theta1 theta2")
+endo_cli_test(ik_gravity_needs_cosserat FAIL ARGS ik --to 0 0 140 --no-gravity MATCH "need --model cosserat")
