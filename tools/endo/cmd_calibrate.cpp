@@ -79,8 +79,12 @@ void runCalibrate(const CalibrateArgs& args) {
   options.cosserat_rows = args.cosserat_rows;
   options.geometric_first = !args.no_first_step;
   options.predict.gravity = !args.no_gravity;
-  // Refuse unknown groups before any work.
-  (void)cal::parameterRegistry(robot, options.model, options.groups);
+  // Refuse unknown groups before any work (a usage error, exit 64).
+  try {
+    (void)cal::parameterRegistry(robot, options.model, options.groups);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--fit: ") + e.what());
+  }
   std::printf("Dataset %s: %zu rows (%d train, %d held out%s)\n", data.source.c_str(),
               data.rows.size(), data.count(cal::Split::kTrain),
               data.count(cal::Split::kValidation) + data.count(cal::Split::kTest),
@@ -151,7 +155,7 @@ void runCalibrate(const CalibrateArgs& args) {
   if (!report.converged) {
     std::fprintf(stderr, "endo: calibrate: the fit did not converge (%s); nothing written\n",
                  report.message.c_str());
-    throw CLI::RuntimeError(1);
+    throw CLI::RuntimeError(kExitFailed);
   }
   if (args.out_path.empty()) return;
   std::ifstream in(robot_file, std::ios::binary);

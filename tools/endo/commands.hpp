@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "endo/host/serial_port.hpp"
+#include "exit_codes.hpp"
 
 namespace endo::tool {
 
@@ -17,8 +17,5 @@ void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
 void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
-
-/// Exit code of a serial failure (cmd_serial.cpp): 3 disconnected, 4 silent or timeout, 5 open.
-int exitCodeFor(const host::SerialError& e);
 
 }  // namespace endo::tool
