@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "../tests/calibration/synthetic.hpp"
+#include "endo/host/calibration/evaluation.hpp"
 #include "endo/host/calibration/fit.hpp"
 
 namespace {
