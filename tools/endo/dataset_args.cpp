@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "exit_codes.hpp"
+
 namespace endo::tool {
 
 host::calibration::Dataset loadDatasetArg(const std::string& path, const std::string& mapping_path,
@@ -12,7 +14,7 @@ host::calibration::Dataset loadDatasetArg(const std::string& path, const std::st
                                 : host::calibration::readMappedDataset(path, mapping_path, robot);
   } catch (const host::calibration::DatasetError& e) {
     std::fprintf(stderr, "endo: %s\n", e.what());
-    throw CLI::RuntimeError(2);
+    throw CLI::RuntimeError(kExitFailed);
   }
 }
 

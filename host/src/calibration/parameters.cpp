@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "endo/host/mechanics/corrections.hpp"
+
 namespace endo::host::calibration {
 
 namespace {
@@ -15,18 +17,14 @@ TendonCorrection& tendon(RobotDescription& r, int s, int k) {
   return r.corrections[static_cast<size_t>(s)].tendons[static_cast<size_t>(k)];
 }
 const TendonCorrection& tendon(const RobotDescription& r, int s, int k) {
-  static const TendonCorrection kNone{};
-  if (s >= static_cast<int>(r.corrections.size())) return kNone;
-  const auto& t = r.corrections[static_cast<size_t>(s)].tendons;
-  return k < static_cast<int>(t.size()) ? t[static_cast<size_t>(k)] : kNone;
+  return mechanics::tendonCorrection(r, s, k);
 }
 SegmentCorrection& segment(RobotDescription& r, int s) {
   ensureCorrections(r);
   return r.corrections[static_cast<size_t>(s)];
 }
 const SegmentCorrection& segment(const RobotDescription& r, int s) {
-  static const SegmentCorrection kNone{};
-  return s < static_cast<int>(r.corrections.size()) ? r.corrections[static_cast<size_t>(s)] : kNone;
+  return mechanics::segmentCorrection(r, s);
 }
 
 bool cosseratOnly(const std::string& group) {

@@ -9,7 +9,9 @@
 
 #include "endo/core/actuation.h"
 #include "endo/core/mapping.h"
+#include "endo/host/mechanics/corrections.hpp"
 #include "endo/host/mechanics/pcc.hpp"
+#include "endo/host/mechanics/tip_predictor.hpp"
 
 namespace endo::host::calibration {
 
@@ -20,19 +22,8 @@ constexpr double kDegToRad = kPi / 180.0;
 
 using mechanics::TendonValues;
 
-const TendonCorrection& tendonCorrection(const RobotDescription& robot, int segment, int tendon) {
-  static const TendonCorrection kNone{};
-  if (segment >= static_cast<int>(robot.corrections.size())) return kNone;
-  const auto& tendons = robot.corrections[static_cast<size_t>(segment)].tendons;
-  return tendon < static_cast<int>(tendons.size()) ? tendons[static_cast<size_t>(tendon)] : kNone;
-}
-
-const SegmentCorrection& segmentCorrection(const RobotDescription& robot, int segment) {
-  static const SegmentCorrection kNone{};
-  return segment < static_cast<int>(robot.corrections.size())
-             ? robot.corrections[static_cast<size_t>(segment)]
-             : kNone;
-}
+using mechanics::segmentCorrection;
+using mechanics::tendonCorrection;
 
 // The description a model sees: tendon angle and radial offsets and stiffness scales applied.
 // (Zero offsets and compliance act on the displacements, in the models below.)
@@ -323,13 +314,6 @@ Eigen::Vector3d rotationVector_deg(const Eigen::Matrix3d& rotation) {
   return aa.axis() * aa.angle() / kDegToRad;
 }
 
-Eigen::Vector3d trackerPoint(const RobotDescription& robot, const Frame& tip) {
-  const TrackerPlacement& t = robot.tracker;
-  const Eigen::Matrix3d r = rotationFromVector_deg(Eigen::Vector3d(t.base_rotation_deg));
-  const Eigen::Vector3d marker(t.marker_offset_mm);
-  return Eigen::Vector3d(t.base_position_mm) + r * (tip.translation() + tip.linear() * marker);
-}
-
 std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel model,
                                        const std::vector<TendonValues>& displacements,
                                        const PredictOptions& options, const RowProgress& progress) {
@@ -369,7 +353,7 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
       }
     }
     if (p.ok) {
-      p.point_mm = trackerPoint(robot, tip);
+      p.point_mm = mechanics::trackerPoint(robot, tip);
       p.axis = base_r * tip.linear().col(2);
     }
     if (progress) progress(r + 1, displacements.size());

@@ -7,7 +7,8 @@
  * clamps for poses, the pulleys for servo angles), once per dataset: those do not depend on
  * anything a calibration fits. The models then predict the tip from the displacements with the
  * description's corrections applied, row after row in order (stateful: warm starts), and the
- * tracker placement maps the tip to the measured point in the tracker's frame.
+ * tracker placement maps the tip to the measured point in the tracker's frame
+ * (mechanics::trackerPoint of tip_predictor.hpp).
  *
  * Models (ShapeModel of workspace.hpp, the same three the rest of the toolkit names):
  * - kConstantCurvature: constant curvature from tendon displacements. Per segment the bend
@@ -81,10 +82,6 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
                                        const std::vector<mechanics::TendonValues>& displacements,
                                        const PredictOptions& options = {},
                                        const RowProgress& progress = {});
-
-/// The measured point for a tip frame (robot base frame): base pose and marker offset of
-/// RobotDescription::tracker applied.
-Eigen::Vector3d trackerPoint(const RobotDescription& robot, const Frame& tip);
 
 /// Rotation of a rotation vector given in degrees (axis * angle).
 Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg);
