@@ -41,11 +41,13 @@ std::vector<Cell> splitCsvLine(const std::string& line) {
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    std::string text = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::string text =
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     // Trim spaces and a trailing carriage return (files written on Windows).
     const size_t a = text.find_first_not_of(" \t\r");
     const size_t b = text.find_last_not_of(" \t\r");
-    cells.push_back({a == std::string::npos ? "" : text.substr(a, b - a + 1), static_cast<int>(start) + 1});
+    cells.push_back(
+        {a == std::string::npos ? "" : text.substr(a, b - a + 1), static_cast<int>(start) + 1});
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -53,11 +55,13 @@ std::vector<Cell> splitCsvLine(const std::string& line) {
 }
 
 [[noreturn]] void csvError(const std::string& path, int line, int column, const std::string& what) {
-  throw std::runtime_error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what);
+  throw std::runtime_error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
+                           what);
 }
 
 // Which column holds each command value: displacements per tendon, or theta1/theta2 per
-// segment (1-based segment and tendon numbers, as the protocol counts them).
+// segment, named as in the calibration dataset format (pull_mm_S_K, theta1_deg_S: S and K
+// from 1, as that format counts them), so a recording can be fed to `endo predict` unchanged.
 struct Layout {
   bool displacement = true;
   std::vector<std::vector<int>> disp;  // [segment][tendon] -> column index
@@ -65,10 +69,11 @@ struct Layout {
 };
 
 std::string dispName(int segment, int tendon) {
-  return "disp_s" + std::to_string(segment + 1) + "_t" + std::to_string(tendon + 1) + "_mm";
+  return "pull_mm_" + std::to_string(segment + 1) + "_" + std::to_string(tendon + 1);
 }
 
-Layout readHeader(const host::RobotDescription& robot, const std::vector<Cell>& header, const std::string& path) {
+Layout readHeader(const host::RobotDescription& robot, const std::vector<Cell>& header,
+                  const std::string& path) {
   std::map<std::string, int> index;
   for (size_t c = 0; c < header.size(); ++c) {
     if (!index.emplace(header[c].text, static_cast<int>(c)).second && !header[c].text.empty()) {
@@ -89,26 +94,30 @@ Layout readHeader(const host::RobotDescription& robot, const std::vector<Cell>& 
       }
     } else {
       for (const char* which : {"theta1", "theta2"}) {
-        const std::string name = std::string(which) + "_s" + std::to_string(i + 1) + "_deg";
+        const std::string name = std::string(which) + "_deg_" + std::to_string(i + 1);
         auto it = index.find(name);
         if (it == index.end()) missing += (missing.empty() ? "" : ", ") + name;
-        (which[5] == '1' ? layout.theta1 : layout.theta2).push_back(it == index.end() ? -1 : it->second);
+        (which[5] == '1' ? layout.theta1 : layout.theta2)
+            .push_back(it == index.end() ? -1 : it->second);
       }
     }
   }
   if (!missing.empty()) {
     csvError(path, 1, 1,
-             "missing column(s) " + missing + " (give disp_sS_tT_mm for every tendon, or theta1_sS_deg and "
-             "theta2_sS_deg for every segment)");
+             "missing column(s) " + missing +
+                 " (give pull_mm_S_K for every tendon, or theta1_deg_S and "
+                 "theta2_deg_S for every segment, as the calibration dataset format, "
+                 "calibration/dataset.hpp)");
   }
   return layout;
 }
 
-double cellNumber(const std::vector<Cell>& cells, int column, const std::vector<Cell>& header, const std::string& path,
-                  int line) {
+double cellNumber(const std::vector<Cell>& cells, int column, const std::vector<Cell>& header,
+                  const std::string& path, int line) {
   if (column >= static_cast<int>(cells.size())) {
-    csvError(path, line, 1, "row has " + std::to_string(cells.size()) + " columns, the header " +
-                                std::to_string(header.size()));
+    csvError(path, line, 1,
+             "row has " + std::to_string(cells.size()) + " columns, the header " +
+                 std::to_string(header.size()));
   }
   const Cell& cell = cells[column];
   char* end = nullptr;
@@ -159,7 +168,8 @@ void runPredict(const PredictArgs& args) {
   std::ofstream out(args.out_path);
   if (!out) throw std::runtime_error(args.out_path + ": cannot write");
   out.precision(10);
-  out << "row,line,status,x_mm,y_mm,z_mm,axis_x,axis_y,axis_z,tracker_x_mm,tracker_y_mm,tracker_z_mm,residual,"
+  out << "row,line,status,x_mm,y_mm,z_mm,axis_x,axis_y,axis_z,tracker_x_mm,tracker_y_mm,tracker_z_"
+         "mm,residual,"
          "iterations\n";
   int failures = 0;
   for (size_t r = 0; r < rows.size(); ++r) {
@@ -182,8 +192,9 @@ void runPredict(const PredictArgs& args) {
     if (p.ok()) {
       const Eigen::Vector3d t = p.tip.translation(), z = p.tip.linear().col(2);
       const Eigen::Vector3d m = mechanics::trackerPoint(robot, p.tip);
-      out << "," << t.x() << "," << t.y() << "," << t.z() << "," << z.x() << "," << z.y() << "," << z.z() << ","
-          << m.x() << "," << m.y() << "," << m.z() << "," << p.residual << "," << p.iterations << "\n";
+      out << "," << t.x() << "," << t.y() << "," << t.z() << "," << z.x() << "," << z.y() << ","
+          << z.z() << "," << m.x() << "," << m.y() << "," << m.z() << "," << p.residual << ","
+          << p.iterations << "\n";
     } else {
       ++failures;
       std::fprintf(stderr, "endo: predict: %s:%d: %s: %s\n", args.in_path.c_str(), row_lines[r],
@@ -192,8 +203,8 @@ void runPredict(const PredictArgs& args) {
     }
   }
   if (!out) throw std::runtime_error(args.out_path + ": write failed");
-  std::fprintf(stderr, "endo: predict: %zu rows, model %s, %d failed -> %s\n", rows.size(), args.model.c_str(),
-               failures, args.out_path.c_str());
+  std::fprintf(stderr, "endo: predict: %zu rows, model %s, %d failed -> %s\n", rows.size(),
+               args.model.c_str(), failures, args.out_path.c_str());
   if (failures > 0) {
     throw std::runtime_error(std::to_string(failures) + " of " + std::to_string(rows.size()) +
                              " rows failed (listed above; their rows in the output are empty)");
@@ -204,9 +215,10 @@ void runPredict(const PredictArgs& args) {
 
 void addPredictCommand(CLI::App& app) {
   auto args = std::make_shared<PredictArgs>();
-  auto* cmd = app.add_subcommand("predict",
-                                 "Tip predictions for a CSV of commands, rows in order (warm-started, with the "
-                                 "friction history of the sequence)");
+  auto* cmd = app.add_subcommand(
+      "predict",
+      "Tip predictions for a CSV of commands, rows in order (warm-started, with the "
+      "friction history of the sequence)");
   addRobotOption(cmd, args->robot_path);
   cmd->add_option("--model", args->model, "Shape model: cc, pcc or cosserat")
       ->check(CLI::IsMember({"cc", "pcc", "cosserat"}))
@@ -214,11 +226,14 @@ void addPredictCommand(CLI::App& app) {
   cmd->add_option("--mapping", args->mapping,
                   "For theta1/theta2 rows: tendon mapping paper or cc (default: the robot file's)")
       ->check(CLI::IsMember({"paper", "cc"}));
-  cmd->add_option("--in", args->in_path,
-                  "Commands CSV: a header, then per row disp_sS_tT_mm for every tendon (mm, + = pulled in) or "
-                  "theta1_sS_deg and theta2_sS_deg for every segment; other columns are ignored")
+  cmd->add_option(
+         "--in", args->in_path,
+         "Commands CSV (the dataset format's column names): a header, then per row pull_mm_S_K for "
+         "every tendon (mm, + = pulled in) or theta1_deg_S and theta2_deg_S for every "
+         "segment; other columns are ignored")
       ->required();
-  cmd->add_option("--out", args->out_path, "Predictions CSV to write (columns: see README)")->required();
+  cmd->add_option("--out", args->out_path, "Predictions CSV to write (columns: see README)")
+      ->required();
   cmd->add_flag("--no-gravity", args->no_gravity, "Cosserat: no gravity");
   cmd->callback([args] { runPredict(*args); });
 }

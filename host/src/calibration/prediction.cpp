@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "endo/core/actuation.h"
@@ -322,27 +323,27 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
       rotationFromVector_deg(Eigen::Vector3d(robot.tracker.base_rotation_deg));
   std::vector<TipPrediction> out(displacements.size());
   DisplacementCc cc(corrected, robot);
-  mechanics::CosseratOptions cosserat = options.cosserat;
-  const Eigen::Vector3d g(robot.gravity_direction);
-  cosserat.gravity_mps2 = options.gravity && g.norm() > 0 ? Eigen::Vector3d(9.81 * g.normalized())
-                                                          : Eigen::Vector3d::Zero();
-  mechanics::CosseratWarmStart warm;
+  // Cosserat: the mechanics' own predictor applies every correction (hole offsets, stiffness
+  // scales, zero offsets, stretch, pretension, friction with the rows' motion history) and
+  // the robot file's gravity direction (CosseratModel::mounting) to the uncorrected robot;
+  // giving it `corrected` or a pre-rotated gravity would apply them twice.
+  std::optional<mechanics::TipPredictor> cosserat;
+  if (model == ShapeModel::kCosserat) {
+    mechanics::TipPredictorOptions popt;
+    popt.cosserat = options.cosserat;
+    if (!options.gravity) popt.cosserat.gravity_mps2.setZero();
+    cosserat.emplace(robot, ShapeModel::kCosserat, popt);
+  }
   for (size_t r = 0; r < displacements.size(); ++r) {
     TipPrediction& p = out[r];
     Frame tip = Frame::Identity();
-    if (model == ShapeModel::kCosserat) {
-      TendonValues d = displacements[r];
-      for (int s = 0; s < robot.segmentCount(); ++s)
-        for (int k = 0; k < robot.core.segments[s].tendon_count; ++k)
-          d(s, k) += tendonCorrection(robot, s, k).zero_offset_mm;
-      const mechanics::CosseratResult result =
-          mechanics::solveDisplacements(corrected, d, cosserat, &warm);
+    if (cosserat) {
+      const mechanics::TipPrediction result = cosserat->predictFromDisplacements(displacements[r]);
       p.ok = result.ok();
       if (!p.ok) {
         p.message = std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
-        warm.valid = false;
       }
-      tip = result.frames.tip;
+      tip = result.tip;
     } else {
       Pose pose{};
       RobotConfig shape{};
