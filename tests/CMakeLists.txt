@@ -117,3 +117,10 @@ endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"st
 endo_cli_test(ik_unreachable FAIL ARGS ik --to 0 0 170 MATCH "unreachable: nearest reachable point \\(0.000, 0.000, 150.000\\) mm at 20.000 mm")
 endo_cli_test(ik_from_wrong_count FAIL ARGS ik --to 0 0 140 --from 0 10 MATCH "--from takes theta1 theta2")
 endo_cli_test(ik_gravity_needs_cosserat FAIL ARGS ik --to 0 0 140 --no-gravity MATCH "need --model cosserat")
+# endo path: a circle through IK at 50 Hz, and a waypoint file with a bad number (file:line:col).
+set(bad_waypoints ${CMAKE_CURRENT_BINARY_DIR}/bad_waypoints.csv)
+file(WRITE ${bad_waypoints} "x,y,z\n0,0,140\n10,x,130\n")
+endo_cli_test(path_circle ARGS path --circle 0 0 120 30 --speed 25 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_path
+  MATCH "378 points at 50.0 Hz; 378 solved, 0 failed")
+endo_cli_test(path_bad_waypoints FAIL ARGS path --waypoints ${bad_waypoints} --speed 10 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_path_bad
+  MATCH "bad_waypoints.csv:3:4: not a number")

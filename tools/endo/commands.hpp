@@ -18,5 +18,6 @@ void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
 void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 void addIkCommand(CLI::App& app);  // cmd_ik.cpp
+void addPathCommand(CLI::App& app);  // cmd_path.cpp
 
 }  // namespace endo::tool

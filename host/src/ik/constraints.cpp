@@ -10,6 +10,8 @@ namespace endo::host::ik {
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 int tendonTotal(const RobotConfig& robot) {
   int n = 0;
   for (int i = 0; i < robot.segment_count; ++i) n += robot.segments[i].tendon_count;
@@ -140,6 +142,34 @@ double BendingConstraints::pointZ(const Eigen::VectorXd& x, int segment, double 
   return base.translation().z();
 }
 
+void BendingConstraints::lowestArcPoints(const Eigen::VectorXd& x, double low[]) const {
+  // Along an arc of bend theta and radius rho = L / theta from its base frame (R, p), the
+  // height is z(phi) = p_z + rho (w (1 - cos phi) + v sin phi), phi in [0, theta], with
+  // w = (R (cos t1, sin t1, 0))_z and v = (R e3)_z: its minimum is at an end or where
+  // w sin phi + v cos phi = 0. Exact, O(1) per segment: the cheap test before sampling.
+  Frame base = Frame::Identity();
+  for (int i = 0; i < robot_.segment_count; ++i) {
+    const double length = segmentLength_mm(robot_.segments[i]);
+    const double t1 = std::atan2(x[2 * i + 1], x[2 * i]);
+    const double t2 = std::hypot(x[2 * i], x[2 * i + 1]);
+    const Eigen::Vector3d radial = base.linear() * Eigen::Vector3d(std::cos(t1), std::sin(t1), 0);
+    const double w = radial.z(), v = base.linear()(2, 2), z0 = base.translation().z();
+    double lowest = std::min(z0, z0 + length * v);  // straight-line estimate for tiny bends
+    if (t2 > 1e-9) {
+      const double rho = length / t2;
+      auto z = [&](double phi) { return z0 + rho * (w * (1 - std::cos(phi)) + v * std::sin(phi)); };
+      lowest = std::min(z(0), z(t2));
+      double phi = std::atan2(-v, w);  // a critical point; others differ by pi
+      for (int k = 0; k < 3; ++k, phi += kPi) {
+        const double p = phi < 0 ? phi + 2 * kPi : phi;
+        if (p <= t2) lowest = std::min(lowest, z(p));
+      }
+    }
+    low[i] = lowest;
+    base = base * arcFrame(t1, t2, length, length);
+  }
+}
+
 void BendingConstraints::active(const Eigen::VectorXd& x, double activation,
                                 std::vector<double>& values,
                                 std::vector<Eigen::VectorXd>& gradients) const {
@@ -172,7 +202,10 @@ void BendingConstraints::active(const Eigen::VectorXd& x, double activation,
   }
   if (options_.base_plane) {
     const int samples = options_.backbone_samples;
+    double low[kMaxSegments];
+    lowestArcPoints(x, low);
     for (int i = 0; i < robot_.segment_count; ++i) {
+      if (low[i] >= activation) continue;  // the whole arc is clear: no sample can be active
       for (int s = 1; s <= samples; ++s) {
         const double fraction = static_cast<double>(s) / samples;
         const double z = pointZ(x, i, fraction);

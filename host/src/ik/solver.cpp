@@ -293,7 +293,7 @@ IkSolver::Local IkSolver::localSolve(const IkTarget& target, const Eigen::Vector
       }
       if (!added) break;
     }
-    if (L.on_target && null_step.norm() < 1e-7) break;
+    if (L.on_target && null_step.norm() < 1e-5) break;  // 1e-5 rad: < 1 um of tip
     if (trace_) {
       std::fprintf(stderr,
                    "ik it %d err %.4g mm angle %.3g merit %.4g mu %.2g |step| %.3g |null| %.3g "

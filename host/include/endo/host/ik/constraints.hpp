@@ -91,6 +91,7 @@ class BendingConstraints {
  private:
   void servoValues(const Eigen::VectorXd& x, Eigen::VectorXd& g) const;
   double pointZ(const Eigen::VectorXd& x, int segment, double fraction) const;
+  void lowestArcPoints(const Eigen::VectorXd& x, double low[]) const;
   RobotConfig robot_;
   ConstraintOptions options_;
   Eigen::VectorXd limit_mm_;  // pulling limit per tendon (flattened)

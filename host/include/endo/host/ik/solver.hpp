@@ -61,7 +61,7 @@ struct IkOptions {
   double direction_tolerance_rad = 1e-3;  ///< angle between tip axis and target direction
   double direction_weight_mm = 50;        ///< mm of position error worth 1 rad of direction
   int max_iterations = 60;                ///< per start
-  int goal_iterations = 12;               ///< extra iterations for the goal once on target
+  int goal_iterations = 8;                ///< extra iterations for the goal once on target
   int max_starts = 16;                    ///< cold solves: starts tried before giving up
   unsigned seed = 12345;                  ///< random starts are reproducible
   double constraint_margin_mm = 0.02;     ///< constraints are kept this far inside
