@@ -17,6 +17,7 @@ void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
 void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
+void addPredictCommand(CLI::App& app);  // cmd_predict.cpp
 void addIkCommand(CLI::App& app);  // cmd_ik.cpp
 void addPathCommand(CLI::App& app);  // cmd_path.cpp
 

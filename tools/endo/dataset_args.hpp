@@ -15,7 +15,7 @@ namespace endo::tool {
 /**
  * Reads DATASET in the toolkit's layout, or through a mapping file when mapping_path is not
  * empty. A DatasetError is printed ("endo: FILE:LINE:COL: ...") and ends the command with
- * exit code 2, like a bad robot file.
+ * kExitFailed (1).
  */
 host::calibration::Dataset loadDatasetArg(const std::string& path, const std::string& mapping_path,
                                           const host::RobotDescription& robot);

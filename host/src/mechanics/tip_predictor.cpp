@@ -25,39 +25,11 @@ TipPrediction invalid(const std::string& message) {
 
 }  // namespace
 
-const char* shapeModelName(ShapeModel model) {
-  switch (model) {
-    case ShapeModel::kConstantCurvature:
-      return "cc";
-    case ShapeModel::kPcc:
-      return "pcc";
-    case ShapeModel::kCosserat:
-      return "cosserat";
-  }
-  return "unknown";
-}
-
-bool parseShapeModel(const std::string& name, ShapeModel* model) {
-  for (ShapeModel m : {ShapeModel::kConstantCurvature, ShapeModel::kPcc, ShapeModel::kCosserat}) {
-    if (name == shapeModelName(m)) {
-      *model = m;
-      return true;
-    }
-  }
-  return false;
-}
-
 TipPredictor::TipPredictor(RobotDescription desc, ShapeModel model, TipPredictorOptions options)
     : desc_(std::move(desc)), model_(model), options_(std::move(options)) {
   cosserat_ = options_.cosserat;
-  if (options_.use_robot_gravity) {
-    // The robot file states gravity in the base frame: solve in the base frame.
-    Eigen::Vector3d g(desc_.gravity_direction[0], desc_.gravity_direction[1],
-                      desc_.gravity_direction[2]);
-    const double norm = g.norm();
-    cosserat_.gravity_mps2 =
-        norm > 0.0 ? Eigen::Vector3d(options_.gravity_mps2_magnitude / norm * g) : g;
-    cosserat_.base_rotation = Eigen::Matrix3d::Identity();
+  if (model_ == ShapeModel::kCosserat && validateForCosserat(desc_).empty()) {
+    cosserat_model_ = buildCosseratModel(desc_);
   }
   cosserat_.record_samples = options_.record_shape;
 }
@@ -114,7 +86,7 @@ TipPrediction TipPredictor::predictCc(const TendonValues& displacements_mm) cons
   p.pose = inv.pose;
   p.slack_mm = inv.slack_mm;
   p.residual = inv.residual_mm;
-  const bool pcc = model_ == ShapeModel::kPcc;
+  const bool pcc = model_ == ShapeModel::kPiecewiseConstantCurvature;
   if (options_.record_shape) {
     p.shape =
         pcc ? pccForwardKinematics(desc_.core, inv.pose) : forwardKinematics(desc_.core, inv.pose);
@@ -131,7 +103,9 @@ TipPrediction TipPredictor::predictCc(const TendonValues& displacements_mm) cons
 TipPrediction TipPredictor::predictCosserat(const TendonValues& displacements_mm) {
   CosseratOptions options = cosserat_;
   options.tendon_motion_sign = motion_sign_;
-  const CosseratResult r = solveDisplacements(desc_, displacements_mm, options, &warm_);
+  const std::string bad = validateForCosserat(desc_);
+  if (!bad.empty()) return invalid(bad);
+  const CosseratResult r = solveDisplacements(cosserat_model_, displacements_mm, options, &warm_);
   TipPrediction p;
   p.status = r.status;
   p.message = r.message;

@@ -21,32 +21,20 @@
 #include "endo/host/mechanics/cc_inverse.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
 #include "endo/host/robot_description.hpp"
+#include "endo/host/workspace.hpp"
 
 namespace endo::host::mechanics {
 
-/// Which model turns tendon displacements into a shape.
-enum class ShapeModel {
-  kConstantCurvature,  ///< ccPoseFromDisplacements, then one arc per segment (kinematics.hpp)
-  kPcc,                ///< ccPoseFromDisplacements, then one arc per gap, rigid discs (pcc.hpp)
-  kCosserat,           ///< Cosserat-rod statics, displacement drive (cosserat.hpp)
-};
-
-/// Name of a model as the command line spells it ("cc", "pcc", "cosserat").
-const char* shapeModelName(ShapeModel model);
-
-/// Parses "cc", "pcc" or "cosserat"; false for anything else.
-bool parseShapeModel(const std::string& name, ShapeModel* model);
+/// The shape models (workspace.hpp): kConstantCurvature and kPiecewiseConstantCurvature
+/// recover the configuration with ccPoseFromDisplacements(), then one arc per segment or per
+/// gap; kCosserat solves the displacement-driven rod statics.
+using endo::host::ShapeModel;
 
 /// Options of a TipPredictor.
 struct TipPredictorOptions {
-  /// Loads, discretisation and tolerances of the Cosserat solve. Its gravity_mps2 is replaced
-  /// by gravity_mps2_magnitude along the robot file's gravity direction when
-  /// use_robot_gravity is set (the default), with base_rotation the identity.
+  /// Loads, discretisation and tolerances of the Cosserat solve (gravity in the world frame;
+  /// the robot file's gravity direction mounts the base, see CosseratModel::mounting).
   CosseratOptions cosserat;
-  /// Use RobotDescription::gravity_direction (base frame) for the Cosserat solve.
-  bool use_robot_gravity = true;
-  /// |g| used with the robot's gravity direction, m/s^2 (0: no gravity).
-  double gravity_mps2_magnitude = 9.81;
   /// Fill TipPrediction::shape (every disc frame), not only the tip.
   bool record_shape = false;
 };
@@ -112,7 +100,8 @@ class TipPredictor {
   RobotDescription desc_;
   ShapeModel model_;
   TipPredictorOptions options_;
-  CosseratOptions cosserat_;  // options_.cosserat with the robot's gravity applied
+  CosseratModel cosserat_model_;  // built once: a fitter builds one predictor per perturbation
+  CosseratOptions cosserat_;
   CosseratWarmStart warm_;
   TendonValues last_command_mm_;
   TendonValues motion_sign_;
