@@ -19,5 +19,6 @@ void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 void addPredictCommand(CLI::App& app);  // cmd_predict.cpp
 void addIkCommand(CLI::App& app);  // cmd_ik.cpp
+void addPathCommand(CLI::App& app);  // cmd_path.cpp
 
 }  // namespace endo::tool

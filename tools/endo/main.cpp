@@ -46,6 +46,7 @@ int run(int argc, char** argv) {
   addCalibrateCommand(app);
   addPredictCommand(app);
   addIkCommand(app);
+  addPathCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
