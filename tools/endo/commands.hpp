@@ -17,5 +17,6 @@ void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
 void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
+void addMergeCommand(CLI::App& app);  // cmd_merge.cpp
 
 }  // namespace endo::tool

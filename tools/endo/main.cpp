@@ -39,6 +39,7 @@ int run(int argc, char** argv) {
   addSerialCommands(app);
   addEvaluateCommand(app);
   addCalibrateCommand(app);
+  addMergeCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
