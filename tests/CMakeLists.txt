@@ -105,3 +105,13 @@ endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot}
 endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
   MATCH "kEndoRobot")
 endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")
+
+# Calibration commands (docs/calibration.md): a small dataset, a bad one, an unknown group.
+set(cal_header "time_s,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3,tip_x_mm,tip_y_mm,tip_z_mm")
+set(cal_good ${CMAKE_CURRENT_BINARY_DIR}/cal_good.csv)
+file(WRITE ${cal_good} "${cal_header}\n0,0,0,0,0,0,0,0,0,150\n1,0,30,90,30,180,30,10,5,140\n2,90,20,0,0,0,0,-3,12,145\n3,180,40,0,10,90,10,-20,2,135\n")
+set(cal_bad ${CMAKE_CURRENT_BINARY_DIR}/cal_bad.csv)
+file(WRITE ${cal_bad} "${cal_header}\n0,0,0,0,0,0,0,0,0,150\n1,0,30,90,30,180,30,10,5,1x0\n")
+endo_cli_test(evaluate ARGS evaluate ${cal_good} --model cc --quiet MATCH "cc +all +4 +0")
+endo_cli_test(evaluate_bad_dataset FAIL ARGS evaluate ${cal_bad} MATCH "cal_bad.csv:3:[0-9]+: column 'tip_z_mm': '1x0' is not a number")
+endo_cli_test(calibrate_unknown_group FAIL ARGS calibrate ${cal_good} --fit zeroes MATCH "unknown parameter group 'zeroes'")
