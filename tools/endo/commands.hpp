@@ -20,5 +20,6 @@ void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
 void addPredictCommand(CLI::App& app);  // cmd_predict.cpp
 void addIkCommand(CLI::App& app);  // cmd_ik.cpp
 void addPathCommand(CLI::App& app);  // cmd_path.cpp
+void addMergeCommand(CLI::App& app);  // cmd_merge.cpp
 
 }  // namespace endo::tool
