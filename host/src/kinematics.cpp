@@ -44,7 +44,8 @@ SpineFrames forwardKinematics(const RobotConfig& robot, const Pose& pose) {
     const double length = segmentLength_mm(segment);
     const double pitch = segment.gap_mm + segment.disc_height_mm;
     for (int d = 1; d <= segment.disc_count; ++d) {
-      out.discs.push_back(base * arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, d * pitch));
+      out.discs.push_back(base *
+                          arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, d * pitch));
       out.segment_of_disc.push_back(i);
     }
     base = base * arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, length);
@@ -71,7 +72,8 @@ std::vector<Eigen::Vector3d> backbonePolyline(const RobotConfig& robot, const Po
     const double length = segmentLength_mm(robot.segments[i]);
     for (int k = 1; k <= samples_per_segment; ++k) {
       const double s = length * k / samples_per_segment;
-      points.push_back((base * arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, s)).translation());
+      points.push_back(
+          (base * arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, s)).translation());
     }
     base = base * arcFrame(pose.theta1_rad[i], pose.theta2_rad[i], length, length);
   }
@@ -96,11 +98,22 @@ inline void fastSinCos(double a, double& s, double& c) {
   const double r = (a - kd * kHalfPiHi) - kd * kHalfPiLo;
   const double r2 = r * r;
   const double sr =
-      r * (1.0 + r2 * (-1.0 / 6 + r2 * (1.0 / 120 + r2 * (-1.0 / 5040 + r2 * (1.0 / 362880 +
-           r2 * (-1.0 / 39916800 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0))))))));
+      r * (1.0 +
+           r2 * (-1.0 / 6 +
+                 r2 * (1.0 / 120 +
+                       r2 * (-1.0 / 5040 +
+                             r2 * (1.0 / 362880 + r2 * (-1.0 / 39916800 +
+                                                        r2 * (1.0 / 6227020800.0 +
+                                                              r2 * (-1.0 / 1307674368000.0))))))));
   const double cr =
-      1.0 + r2 * (-0.5 + r2 * (1.0 / 24 + r2 * (-1.0 / 720 + r2 * (1.0 / 40320 + r2 * (-1.0 / 3628800 +
-            r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (1.0 / 20922789888000.0))))))));
+      1.0 +
+      r2 * (-0.5 +
+            r2 * (1.0 / 24 +
+                  r2 * (-1.0 / 720 +
+                        r2 * (1.0 / 40320 + r2 * (-1.0 / 3628800 +
+                                                  r2 * (1.0 / 479001600.0 +
+                                                        r2 * (-1.0 / 87178291200.0 +
+                                                              r2 * (1.0 / 20922789888000.0))))))));
   const unsigned q = static_cast<unsigned>(k) & 3u;
   const double sq = (q & 1u) ? cr : sr;
   const double cq = (q & 1u) ? sr : cr;
@@ -113,13 +126,29 @@ inline void fastSinCos(double a, double& s, double& c) {
 inline void arcFactors(double x2, double& g, double& f) {
   const double h2 = 0.25 * x2;
   const double sinc_h =
-      1.0 + h2 * (-1.0 / 6 + h2 * (1.0 / 120 + h2 * (-1.0 / 5040 + h2 * (1.0 / 362880 +
-            h2 * (-1.0 / 39916800 + h2 * (1.0 / 6227020800.0 + h2 * (-1.0 / 1307674368000.0 +
-            h2 * (1.0 / 355687428096000.0 + h2 * (-1.0 / 121645100408832000.0)))))))));
+      1.0 +
+      h2 * (-1.0 / 6 +
+            h2 * (1.0 / 120 +
+                  h2 * (-1.0 / 5040 +
+                        h2 * (1.0 / 362880 +
+                              h2 * (-1.0 / 39916800 +
+                                    h2 * (1.0 / 6227020800.0 +
+                                          h2 * (-1.0 / 1307674368000.0 +
+                                                h2 * (1.0 / 355687428096000.0 +
+                                                      h2 * (-1.0 / 121645100408832000.0)))))))));
   const double cos_h =
-      1.0 + h2 * (-0.5 + h2 * (1.0 / 24 + h2 * (-1.0 / 720 + h2 * (1.0 / 40320 + h2 * (-1.0 / 3628800 +
-            h2 * (1.0 / 479001600.0 + h2 * (-1.0 / 87178291200.0 + h2 * (1.0 / 20922789888000.0 +
-            h2 * (-1.0 / 6402373705728000.0 + h2 * (1.0 / 2432902008176640000.0))))))))));
+      1.0 +
+      h2 * (-0.5 +
+            h2 * (1.0 / 24 +
+                  h2 * (-1.0 / 720 +
+                        h2 * (1.0 / 40320 +
+                              h2 * (-1.0 / 3628800 +
+                                    h2 * (1.0 / 479001600.0 +
+                                          h2 * (-1.0 / 87178291200.0 +
+                                                h2 * (1.0 / 20922789888000.0 +
+                                                      h2 * (-1.0 / 6402373705728000.0 +
+                                                            h2 * (1.0 /
+                                                                  2432902008176640000.0))))))))));
   g = sinc_h * cos_h;
   f = 0.5 * sinc_h * sinc_h;
 }

@@ -39,10 +39,10 @@ Frame arcFrame(double theta1_rad, double theta2_rad, double length_mm, double s_
 
 /// Frames of a spine: one per disc (its top face), base to tip.
 struct SpineFrames {
-  std::vector<Frame> discs;         ///< every disc's top-face frame, segment by segment
-  std::vector<int> segment_of_disc; ///< segment index of each entry in discs
-  std::vector<Frame> segment_ends;  ///< frame at the end of each segment
-  Frame tip = Frame::Identity();    ///< end of the last segment
+  std::vector<Frame> discs;          ///< every disc's top-face frame, segment by segment
+  std::vector<int> segment_of_disc;  ///< segment index of each entry in discs
+  std::vector<Frame> segment_ends;   ///< frame at the end of each segment
+  Frame tip = Frame::Identity();     ///< end of the last segment
 };
 
 /// Forward kinematics of every disc and the tip for a configuration.
