@@ -18,8 +18,18 @@ endfunction()
 endo_test_folder(core endo_core)
 endo_test_folder(host endo_host)
 endo_test_folder(mechanics endo_host)
-endo_test_folder(tools endo_host)
-endo_test_folder(twin twin_core)
+endo_test_folder(calibration endo_host)
+endo_test_folder(ik endo_host)
+# The IK success counts over thousands of targets (minutes): CTest label `slow`, outside the
+# default suite (scripts/test.sh runs -LE slow); run with `ctest --test-dir build -L slow`.
+file(GLOB ik_slow_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ik_slow/*.cpp)
+add_executable(test_ik_slow ${ik_slow_sources})
+target_link_libraries(test_ik_slow PRIVATE endo_host GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_ik_slow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 3600)
+# nlohmann-json is not part of endo_host's interface: the telemetry test parses JSON itself.
+find_package(nlohmann_json 3 REQUIRED)
+# test_device_workspace drives the host's device workspace against the twin: endo_host too.
+endo_test_folder(twin twin_core endo_host nlohmann_json::nlohmann_json)
 # Firmware sources on the host with fake Arduino headers (target defined in avr/), and the
 # firmware's AVR builds, sizes, boots and checks.
 add_subdirectory(avr)
@@ -40,13 +50,12 @@ if(TARGET endo_core)
 endif()
 # The firmware's generated robot header against the robot file (host side: endo_host).
 endo_test_folder(firmware_config endo_host)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
-  add_subdirectory(fuzz)
-endif()
+add_subdirectory(fuzz)
 
 # The `endo` tool as a user runs it: exit codes and messages for good and bad input.
+# FAIL: must exit non-zero; EXIT N: must exit with exactly N (tools/endo/exit_codes.hpp).
 function(endo_cli_test name)
-  cmake_parse_arguments(T "FAIL" "MATCH" "ARGS" ${ARGN})
+  cmake_parse_arguments(T "FAIL" "MATCH;EXIT" "ARGS" ${ARGN})
   add_test(NAME cli_${name} COMMAND $<TARGET_FILE:endo> ${T_ARGS})
   set_tests_properties(cli_${name} PROPERTIES LABELS cli)
   if(T_MATCH)
@@ -56,6 +65,12 @@ function(endo_cli_test name)
     # A failing command must exit non-zero AND say why: run it through a checker.
     add_test(NAME cli_${name}_exit COMMAND sh -c "! \"$0\" \"$@\" >/dev/null 2>&1" $<TARGET_FILE:endo> ${T_ARGS})
     set_tests_properties(cli_${name}_exit PROPERTIES LABELS cli)
+  endif()
+  if(DEFINED T_EXIT)
+    add_test(NAME cli_${name}_code COMMAND sh -c
+      "\"$0\" \"$@\" >/dev/null 2>&1; rc=$?; [ $rc -eq ${T_EXIT} ] || { echo exit $rc, expected ${T_EXIT}; exit 1; }"
+      $<TARGET_FILE:endo> ${T_ARGS})
+    set_tests_properties(cli_${name}_code PROPERTIES LABELS cli)
   endif()
 endfunction()
 
@@ -78,5 +93,82 @@ endo_cli_test(firmware_config_missing FAIL ARGS firmware-config /nonexistent.tom
 add_test(NAME lint COMMAND ${PROJECT_SOURCE_DIR}/scripts/lint.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(lint PROPERTIES LABELS lint TIMEOUT 900)
 endo_cli_test(workspace ARGS workspace --out ${CMAKE_CURRENT_BINARY_DIR}/cli_workspace
-  MATCH "reached +1544.*skipped below base +184.*figure .*workspace.png")
+  MATCH "reached +1568.*skipped below base +160.*figure .*workspace.png")
 endo_cli_test(workspace_bad_density FAIL ARGS workspace --directions 0 MATCH "directions")
+
+# CLI conventions (tools/endo/exit_codes.hpp, common.hpp): one exit-code table, CLI11's parse
+# errors with the tool's prefix, `--robot FILE` on every robot-using command.
+endo_cli_test(help_exit_codes ARGS --help MATCH "Exit codes.*64 +usage error")
+endo_cli_test(version ARGS --version MATCH "^endo ${PROJECT_VERSION}")
+endo_cli_test(parse_error_prefixed FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 0 0 0 --mapping wrong
+  MATCH "^endo: fk: --mapping: wrong not in")
+endo_cli_test(unknown_option FAIL EXIT 64 ARGS design --colour MATCH "^endo: design: .*--colour")
+endo_cli_test(unknown_command_code FAIL EXIT 64 ARGS fly MATCH "unknown command 'fly'")
+endo_cli_test(wrong_count_code FAIL EXIT 64 ARGS fk --theta1 0 --theta2 30 MATCH "^endo: fk: the robot has 3")
+endo_cli_test(bad_robot_file_code FAIL EXIT 2 ARGS fk --robot ${bad_robot} --theta1 0 --theta2 0
+  MATCH "bad_robot.toml.*colour.*unknown field")
+endo_cli_test(design_robot_flag ARGS design --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
+  MATCH "Total +100.74 GBP")
+endo_cli_test(design_robot_flag_bad FAIL EXIT 2 ARGS design --robot ${bad_robot} MATCH "colour")
+endo_cli_test(firmware_config_robot_flag ARGS firmware-config --robot ${PROJECT_SOURCE_DIR}/robots/endo.toml
+  MATCH "kEndoRobot")
+endo_cli_test(workspace_robot_flag_bad FAIL EXIT 2 ARGS workspace --robot ${bad_robot} MATCH "colour")
+
+# Robot files that fail loudly: every command refuses them with FILE:LINE:COL (exit 2).
+file(READ ${PROJECT_SOURCE_DIR}/robots/endo.toml endo_toml)
+function(endo_variant_robot name from to)
+  string(REPLACE "${from}" "${to}" text "${endo_toml}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}.toml "${text}")
+endfunction()
+endo_variant_robot(bend270 "max_bend_deg = 90 " "max_bend_deg = 270 ")
+endo_variant_robot(misspelt "max_bend_deg = 90 " "max_bend = 90 ")
+endo_variant_robot(direction0 "direction = 1 " "direction = 0 ")
+endo_variant_robot(one_disc "count = 5 " "count = 1 ")
+set(variants ${CMAKE_CURRENT_BINARY_DIR})
+foreach(cmd design fk workspace firmware-config)
+  set(extra)
+  if(cmd STREQUAL "fk")
+    set(extra --theta1 0 0 0 --theta2 0 0 0)
+  elseif(cmd STREQUAL "workspace")
+    set(extra --out ${CMAKE_CURRENT_BINARY_DIR}/cli_bend270 --no-figure)
+  endif()
+  endo_cli_test(${cmd}_bend270 FAIL EXIT 2 ARGS ${cmd} --robot ${variants}/bend270.toml ${extra}
+    MATCH "bend270.toml:[0-9]+:[0-9]+: segment.0..max_bend_deg: must be at most 180 deg")
+endforeach()
+endo_cli_test(robot_directory FAIL EXIT 2 ARGS design --robot ${PROJECT_SOURCE_DIR}/robots MATCH "robots: is a directory")
+endo_cli_test(robot_misspelt FAIL EXIT 2 ARGS design --robot ${variants}/misspelt.toml
+  MATCH "misspelt.toml:[0-9]+:[0-9]+: segment.0..max_bend: unknown field")
+endo_cli_test(robot_direction0 FAIL EXIT 2 ARGS fk --robot ${variants}/direction0.toml --theta1 0 0 0 --theta2 0 0 0
+  MATCH "direction0.toml:[0-9]+:[0-9]+: servo.direction: must be 1 or -1")
+
+# fk: a bend the firmware refuses is refused (or clamped on request); JSON in degrees; no NaN.
+endo_cli_test(fk_bend_out_of_range FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 0 0 200
+  MATCH "^endo: fk: --theta2: segment 2: 200.00 deg is outside 0..90.00 deg")
+endo_cli_test(fk_bend_negative FAIL EXIT 64 ARGS fk --theta1 0 0 0 --theta2 -1 0 0 MATCH "--theta2: segment 0")
+endo_cli_test(fk_bend_clamped ARGS fk --theta1 0 0 0 --theta2 0 0 200 --clamp
+  MATCH "clamped to 90.00 deg.*segment 2: theta1 +0.00 deg +theta2 +90.00 deg")
+endo_cli_test(fk_json_degrees ARGS fk --theta1 0 90 180 --theta2 30 30 30 --json
+  MATCH "\"segment\": 0,.*\"theta1_deg\": 0.0,.*\"theta2_deg\": 30.0")
+set_tests_properties(cli_fk_json_degrees PROPERTIES FAIL_REGULAR_EXPRESSION "_rad\"")
+endo_cli_test(fk_one_disc_finite ARGS fk --robot ${variants}/one_disc.toml --theta1 45 90 270 --theta2 90 90 90 --json
+  MATCH "\"tip\"")
+set_tests_properties(cli_fk_one_disc_finite PROPERTIES FAIL_REGULAR_EXPRESSION "nan|inf|NaN")
+# Displacement-driven fk and the batch predictor (calmodel).
+endo_cli_test(fk_displacements ARGS fk --model cosserat --displacements 2 0 0 0 0 1 0 0 0 0 0 3
+  MATCH "tip +23.07[0-9] +-12.60[0-9] +145.37[0-9]")
+endo_cli_test(fk_displacements_cc ARGS fk --displacements 2 0 -2 0 2 0 -2 0 2 0 -2 0 MATCH "tip +44.559 +0.000")
+endo_cli_test(fk_displacements_count FAIL EXIT 64 ARGS fk --displacements 1 2 3 MATCH "one value per tendon")
+set(predict_in ${CMAKE_CURRENT_BINARY_DIR}/predict_commands.csv)
+file(WRITE ${predict_in} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg,label\n0,30,90,20,180,40,a\n")
+set(predict_bad ${CMAKE_CURRENT_BINARY_DIR}/predict_bad.csv)
+file(WRITE ${predict_bad} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg\n0,30,90,20,180,x\n")
+endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
+  --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
+endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
+  MATCH "predict_bad.csv:2:16: column theta2_s3_deg: not a finite number")
+# endo ik: a solve, an unreachable target (exit 1, naming the nearest point), bad input.
+endo_cli_test(ik_solve ARGS ik --to 40 20 120 MATCH "solved: error.*command: pose")
+endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"status\": \"ok\"")
+endo_cli_test(ik_unreachable FAIL ARGS ik --to 0 0 170 MATCH "unreachable: nearest reachable point \\(0.000, 0.000, 150.000\\) mm at 20.000 mm")
+endo_cli_test(ik_from_wrong_count FAIL ARGS ik --to 0 0 140 --from 0 10 MATCH "--from takes theta1 theta2")
+endo_cli_test(ik_gravity_needs_cosserat FAIL ARGS ik --to 0 0 140 --no-gravity MATCH "need --model cosserat")

@@ -1,6 +1,8 @@
 // The paper's exploration through the robot: pose, wait for arrival, read the servos back.
 #include "endo/host/device_workspace.hpp"
 
+#include "endo/core/angles.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,7 +15,6 @@ namespace endo::host {
 
 namespace {
 
-constexpr double kDegPerRad = 57.29577951308232;
 
 /// Concatenates message parts in one string (no temporaries per `+`).
 template <typename... Parts>
@@ -193,7 +194,7 @@ void writeDeviceLogCsv(const RobotConfig& robot, const std::vector<DeviceMotion>
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "index";
   for (int i = 0; i < robot.segment_count; ++i)
-    out << ",theta1_" << i + 1 << "_deg,theta2_" << i + 1 << "_deg";
+    out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
   out << ",move_ms,clamped_reported,status_polls,tip_x_mm,tip_y_mm,tip_z_mm";
   for (int i = 0; i < robot.segment_count; ++i) {
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {

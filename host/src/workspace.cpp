@@ -5,20 +5,20 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "endo/core/angles.h"
+#include "endo/core/base_plane.h"
 #include "endo/host/hull.hpp"
 #include "endo/host/kinematics.hpp"
 #include "endo/host/mechanics/pcc.hpp"
 
 namespace endo::host {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
-}  // namespace
+namespace {}  // namespace
 
 long explorationSize(const RobotConfig& robot, const ExplorationOptions& options) {
   long n = 1;
-  for (int i = 0; i < robot.segment_count; ++i) n *= static_cast<long>(options.directions) * options.bends;
+  for (int i = 0; i < robot.segment_count; ++i)
+    n *= static_cast<long>(options.directions) * options.bends;
   return n;
 }
 
@@ -31,35 +31,41 @@ Pose explorationPose(const RobotConfig& robot, const ExplorationOptions& options
     index /= states;
     const long direction = state / options.bends;
     const long bend = state % options.bends + 1;
-    pose.theta1_rad[i] = static_cast<float>(2.0 * kPi * static_cast<double>(direction) / options.directions);
-    pose.theta2_rad[i] = static_cast<float>(robot.segments[i].max_bend_rad * static_cast<double>(bend) / options.bends);
+    pose.theta1_rad[i] =
+        static_cast<float>(2.0 * kPi * static_cast<double>(direction) / options.directions);
+    pose.theta2_rad[i] = static_cast<float>(robot.segments[i].max_bend_rad *
+                                            static_cast<double>(bend) / options.bends);
   }
   return pose;
 }
 
 const char* shapeModelName(ShapeModel model) {
   switch (model) {
-    case ShapeModel::kPiecewiseConstantCurvature: return "pcc";
-    case ShapeModel::kCosserat: return "cosserat";
-    default: return "cc";
+    case ShapeModel::kPiecewiseConstantCurvature:
+      return "pcc";
+    case ShapeModel::kCosserat:
+      return "cosserat";
+    default:
+      return "cc";
   }
 }
 
 WorkspaceSample evaluatePose(const RobotDescription& robot, const Pose& pose,
-                             const ExplorationOptions& options, mechanics::CosseratWarmStart* warm) {
+                             const ExplorationOptions& options,
+                             mechanics::CosseratWarmStart* warm) {
   const RobotConfig& core = robot.core;
   WorkspaceSample sample;
   sample.pose = pose;
   const Frame cc_tip = tipFrame(core, pose);
   sample.cc_tip_mm = cc_tip.translation();
   // The protocol's restriction applies to the commanded configuration: a motion whose
-  // commanded spine crosses the base plane is never sent.
-  double min_z = 0;
-  for (const Eigen::Vector3d& p : backbonePolyline(core, pose, options.backbone_samples)) {
-    min_z = std::min(min_z, p.z());
-  }
-  sample.min_z_mm = min_z;
-  sample.below_base = min_z < -1e-9;
+  // commanded spine crosses the base plane is never sent. The rule is the core's, the same
+  // the WorkspaceExploration sketch runs on the board.
+  float length_mm[kMaxSegments];
+  for (int i = 0; i < core.segment_count; ++i) length_mm[i] = segmentLength_mm(core.segments[i]);
+  float lowest_z_mm = 0;
+  sample.below_base = crossesBasePlane(core.segment_count, length_mm, pose, &lowest_z_mm);
+  sample.min_z_mm = lowest_z_mm;
   TendonPulls pulls{};
   tendonPulls(options.mapping, core, pose, pulls);
   pullsToServoTargets(core, pulls, sample.servos);
@@ -72,15 +78,19 @@ WorkspaceSample evaluatePose(const RobotDescription& robot, const Pose& pose,
     TendonPulls achieved{};
     for (int i = 0; i < core.segment_count; ++i) {
       for (int k = 0; k < core.segments[i].tendon_count; ++k) {
-        achieved.pull_mm[i][k] = servoAngleToPull_mm(core.segments[i].tendons[k].servo, sample.servos.servo[i][k].angle_deg);
+        achieved.pull_mm[i][k] = servoAngleToPull_mm(core.segments[i].tendons[k].servo,
+                                                     sample.servos.servo[i][k].angle_deg);
       }
     }
     mechanics::CosseratOptions solve_options = options.cosserat;
     solve_options.record_samples = false;
-    const mechanics::CosseratResult result = mechanics::solveDisplacements(robot, achieved, solve_options, warm);
+    const mechanics::CosseratResult result =
+        mechanics::solveDisplacements(robot, achieved, solve_options, warm);
     sample.solved = result.ok();
     sample.iterations = result.iterations;
-    if (!result.ok()) sample.solve_message = std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
+    if (!result.ok())
+      sample.solve_message =
+          std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
     if (result.ok()) tip = result.frames.tip;
   }
   sample.tip_mm = tip.translation();
@@ -102,12 +112,14 @@ std::vector<WorkspaceSample> exploreWorkspace(const RobotDescription& robot,
   std::string first_failure;
   mechanics::CosseratWarmStart warm;
   for (long i = 0; i < total; ++i) {
-    WorkspaceSample sample = evaluatePose(robot, explorationPose(robot.core, options, i), options, &warm);
+    WorkspaceSample sample =
+        evaluatePose(robot, explorationPose(robot.core, options, i), options, &warm);
     sample.index = static_cast<int>(i);
     if (sample.below_base) {
       ++skipped;
     } else if (!sample.solved) {
-      if (failed++ == 0) first_failure = "motion " + std::to_string(i) + ": " + sample.solve_message;
+      if (failed++ == 0)
+        first_failure = "motion " + std::to_string(i) + ": " + sample.solve_message;
     } else {
       kept.push_back(sample);
     }
@@ -126,7 +138,8 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "index";
-  for (int i = 0; i < robot.segment_count; ++i) out << ",theta1_" << i + 1 << "_deg,theta2_" << i + 1 << "_deg";
+  for (int i = 0; i < robot.segment_count; ++i)
+    out << ",theta1_" << i << "_deg,theta2_" << i << "_deg";
   out << ",tip_x_mm,tip_y_mm,tip_z_mm,axis_x,axis_y,axis_z,min_z_mm,clamped_servos";
   for (int i = 0; i < robot.segment_count; ++i) {
     for (int k = 0; k < robot.segments[i].tendon_count; ++k) {
@@ -139,7 +152,7 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
     out.precision(3);
     out << s.index;
     for (int i = 0; i < robot.segment_count; ++i) {
-      out << "," << s.pose.theta1_rad[i] * kRadToDeg << "," << s.pose.theta2_rad[i] * kRadToDeg;
+      out << "," << s.pose.theta1_rad[i] * kDegPerRad << "," << s.pose.theta2_rad[i] * kDegPerRad;
     }
     out << "," << s.tip_mm.x() << "," << s.tip_mm.y() << "," << s.tip_mm.z();
     out.precision(5);
@@ -147,7 +160,8 @@ void writeWorkspaceCsv(const RobotConfig& robot, const std::vector<WorkspaceSamp
     out.precision(3);
     out << "," << s.min_z_mm << "," << int(s.servos.clamped_count);
     for (int i = 0; i < robot.segment_count; ++i) {
-      for (int k = 0; k < robot.segments[i].tendon_count; ++k) out << "," << s.servos.servo[i][k].angle_deg;
+      for (int k = 0; k < robot.segments[i].tendon_count; ++k)
+        out << "," << s.servos.servo[i][k].angle_deg;
     }
     out << "\n";
   }
@@ -164,7 +178,8 @@ WorkspaceStats summarize(const RobotDescription& robot, const std::vector<Worksp
   stats.composed = static_cast<int>(composed);
   stats.reached = static_cast<int>(kept.size());
   stats.failed_solves = failed_solves;
-  stats.skipped_below_base = static_cast<int>(composed - static_cast<long>(kept.size())) - failed_solves;
+  stats.skipped_below_base =
+      static_cast<int>(composed - static_cast<long>(kept.size())) - failed_solves;
   stats.spine_length_mm = robot.spineLength_mm();
   if (kept.empty()) return stats;
   stats.min_mm = stats.max_mm = kept.front().tip_mm;

@@ -119,7 +119,7 @@ int sendLines(const SerialSettings& s, const std::vector<std::string>& lines, bo
       if (!reply.ok) {
         std::fprintf(stderr, "endo: '%s' rejected: %s\n", line.c_str(),
                      reply.errorReason().c_str());
-        rc = 1;
+        rc = kExitFailed;
         if (!keep_going) {
           return rc;
         }

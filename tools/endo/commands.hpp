@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "endo/host/protocol_client.hpp"
+#include "exit_codes.hpp"
 
 namespace endo::tool {
 
@@ -15,9 +15,9 @@ void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
 void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
-
-/// Exit code of a serial failure: 3 disconnected, 4 silent or timeout, 5 open
-/// (protocol_client.hpp).
-using host::exitCodeFor;
+void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
+void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
+void addPredictCommand(CLI::App& app);  // cmd_predict.cpp
+void addIkCommand(CLI::App& app);  // cmd_ik.cpp
 
 }  // namespace endo::tool
