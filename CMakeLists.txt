@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(endo_toolkit VERSION 1.1.0 LANGUAGES C CXX)
+project(endo_toolkit VERSION 1.2.0 LANGUAGES C CXX)
 
 # ENDO toolkit: one portable core (src/endo/core, also compiled by avr-g++ for the firmware),
 # the host library (host/), the command-line tool (tools/), the digital twin (twin/), tests and
