@@ -47,7 +47,7 @@ TEST(RobotWriter, WritesFittedValuesAndKeepsTheFile) {
     }
   }
   // One [segment.model] per segment, in its segment, and one [tracker] and [model].
-  EXPECT_EQ(countOf(text, "[segment.model]"), 3);
+  EXPECT_EQ(countOf(text, "\n[segment.model]\n"), 3);
   EXPECT_EQ(countOf(text, "\n[tracker]"), 1);
   EXPECT_EQ(countOf(text, "\n[model]"), 1);
   const size_t seg2 = text.find("[[segment]]", text.find("[[segment]]") + 1);
@@ -69,7 +69,7 @@ TEST(RobotWriter, WritesFittedValuesAndKeepsTheFile) {
   const std::string again = writeCalibratedRobotText(text, robot, est, stamp);
   EXPECT_EQ(countOf(again, "\ntendon_zero_offset_mm ="), 3);
   EXPECT_NE(again.find("tendon_zero_offset_mm = [0.0, 0.0, 0.5, 0.0]"), std::string::npos);
-  EXPECT_EQ(countOf(again, "[segment.model]"), 3);
+  EXPECT_EQ(countOf(again, "\n[segment.model]\n"), 3);
   EXPECT_NE(again.find("# before calibration: tendon_zero_offset_mm = [0.0, 0.0, -1.25, 0.0]"),
             std::string::npos);
 }

@@ -14,18 +14,4 @@ const char* exitCodeTable() {
          "  64  usage error: unknown command or option, bad or out-of-range value\n";
 }
 
-int exitCodeFor(const host::SerialError& e) {
-  switch (e.kind()) {
-    case host::SerialError::Kind::kOpen:
-      return kExitPortOpen;
-    case host::SerialError::Kind::kDisconnected:
-    case host::SerialError::Kind::kIo:
-      return kExitDisconnected;
-    case host::SerialError::Kind::kTimeout:
-    case host::SerialError::Kind::kSilent:
-      return kExitTimeout;
-  }
-  return kExitFailed;
-}
-
 }  // namespace endo::tool

@@ -9,7 +9,7 @@
 
 #include <stdexcept>
 
-#include "endo/host/serial_port.hpp"
+#include "endo/host/protocol_client.hpp"
 
 namespace endo::tool {
 
@@ -35,7 +35,8 @@ class UsageError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// Exit code of a serial failure: 3 disconnected or I/O, 4 silent or timeout, 5 open.
-int exitCodeFor(const host::SerialError& e);
+/// Exit code of a link failure: 3 disconnected or I/O, 4 silent or timeout, 5 open, 1 an
+/// `error:` reply (protocol_client.hpp).
+using host::exitCodeFor;
 
 }  // namespace endo::tool

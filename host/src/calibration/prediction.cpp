@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "endo/core/actuation.h"
@@ -25,8 +26,9 @@ using mechanics::TendonValues;
 using mechanics::segmentCorrection;
 using mechanics::tendonCorrection;
 
-// The description a model sees: tendon angle and radial offsets and stiffness scales applied.
-// (Zero offsets and compliance act on the displacements, in the models below.)
+// The description the constant-curvature QP below sees: tendon angle and radial offsets and
+// stiffness scales applied (zero offsets and compliance act on the displacements there). The
+// Cosserat branch leaves all of it to mechanics::TipPredictor.
 RobotDescription correctedDescription(const RobotDescription& robot) {
   RobotDescription out = robot;
   for (int s = 0; s < robot.segmentCount(); ++s) {
@@ -322,27 +324,26 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
       rotationFromVector_deg(Eigen::Vector3d(robot.tracker.base_rotation_deg));
   std::vector<TipPrediction> out(displacements.size());
   DisplacementCc cc(corrected, robot);
-  mechanics::CosseratOptions cosserat = options.cosserat;
-  const Eigen::Vector3d g(robot.gravity_direction);
-  cosserat.gravity_mps2 = options.gravity && g.norm() > 0 ? Eigen::Vector3d(9.81 * g.normalized())
-                                                          : Eigen::Vector3d::Zero();
-  mechanics::CosseratWarmStart warm;
+  // Cosserat: the mechanics' stateful predictor (it applies the corrections, the zero offsets,
+  // gravity along the robot's direction and the friction history itself).
+  mechanics::TipPredictorOptions tp;
+  tp.cosserat = options.cosserat;
+  // World gravity; the robot file's gravity direction mounts the base (CosseratModel).
+  if (!options.gravity) tp.cosserat.gravity_mps2 = Eigen::Vector3d::Zero();
+  std::unique_ptr<mechanics::TipPredictor> cosserat;
+  if (model == ShapeModel::kCosserat) {
+    cosserat =
+        std::make_unique<mechanics::TipPredictor>(robot, mechanics::ShapeModel::kCosserat, tp);
+  }
   for (size_t r = 0; r < displacements.size(); ++r) {
     TipPrediction& p = out[r];
     Frame tip = Frame::Identity();
     if (model == ShapeModel::kCosserat) {
-      TendonValues d = displacements[r];
-      for (int s = 0; s < robot.segmentCount(); ++s)
-        for (int k = 0; k < robot.core.segments[s].tendon_count; ++k)
-          d(s, k) += tendonCorrection(robot, s, k).zero_offset_mm;
-      const mechanics::CosseratResult result =
-          mechanics::solveDisplacements(corrected, d, cosserat, &warm);
+      const mechanics::TipPrediction result = cosserat->predictFromDisplacements(displacements[r]);
       p.ok = result.ok();
-      if (!p.ok) {
+      if (!p.ok)
         p.message = std::string(mechanics::solveStatusName(result.status)) + ": " + result.message;
-        warm.valid = false;
-      }
-      tip = result.frames.tip;
+      tip = result.tip;
     } else {
       Pose pose{};
       RobotConfig shape{};

@@ -12,8 +12,9 @@
  * A solve ends in one of three ways, never silently:
  * - kOk: the model's tip is within the tolerances and the command passes checkCommand() with
  *   the board's arithmetic (servo limits, slack, base plane, bending bounds);
- * - kUnreachable: every start ended at a stationary point of the distance; `nearest_mm` is the
- *   closest feasible tip found and `nearest_distance_mm` its distance;
+ * - kUnreachable: no start reached the target; `nearest_mm` is the closest feasible tip found
+ *   (the minimum-distance problem: the same iteration from every start, among them the
+ *   nearest of 4096 sampled feasible configurations) and `nearest_distance_mm` its distance;
  * - kFailed: the solver could not decide (no start converged nor became stationary, or the
  *   model failed); `message` says why. Neither of the last two is an answer.
  */
@@ -53,12 +54,15 @@ struct IkTarget {
 /// Tolerances, goal and effort.
 struct IkOptions {
   SecondaryGoal goal = SecondaryGoal::kClosest;
-  double position_tolerance_mm = 1e-3;    ///< |tip - target| for success
+  double position_tolerance_mm = 1e-3;  ///< |tip - target| the iteration converges to
+  /// |tip - target| of the command as the board makes it (rounded angles and servo pulses)
+  /// for success: the servos' resolution limits what any command can do (docs/ik.md).
+  double command_tolerance_mm = 0.05;
   double direction_tolerance_rad = 1e-3;  ///< angle between tip axis and target direction
   double direction_weight_mm = 50;        ///< mm of position error worth 1 rad of direction
   int max_iterations = 60;                ///< per start
   int goal_iterations = 12;               ///< extra iterations for the goal once on target
-  int max_starts = 32;                    ///< cold solves: starts tried before giving up
+  int max_starts = 16;                    ///< cold solves: starts tried before giving up
   unsigned seed = 12345;                  ///< random starts are reproducible
   double constraint_margin_mm = 0.02;     ///< constraints are kept this far inside
   double activation_mm = 1.0;             ///< constraints closer than this are watched
@@ -136,6 +140,10 @@ class IkSolver {
   TipModel& model() { return *model_; }
   /// Options in use.
   const IkOptions& options() const { return options_; }
+  /// The command space's hooks (to build a variant of this solver).
+  const CommandSpace& space() const { return space_; }
+  /// Hands the model over (the solver is unusable afterwards).
+  std::unique_ptr<TipModel> releaseModel() { return std::move(model_); }
 
  private:
   struct Local;
@@ -149,6 +157,7 @@ class IkSolver {
   Eigen::VectorXd lower_, upper_;
   bool warm_valid_ = false;
   Eigen::VectorXd warm_;
+  bool trace_ = false;  // ENDO_IK_TRACE set: one line per iteration on stderr
 };
 
 /**
