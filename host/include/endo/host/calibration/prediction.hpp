@@ -19,7 +19,8 @@
  *   mapping where the pulls are consistent, and handles slack and the paper mapping's pulls
  *   that compress the spine. Zero offsets, compliance, angle and radial offsets apply.
  * - kPiecewiseConstantCurvature: the same bends, drawn with rigid discs (mechanics/pcc.hpp).
- * - kCosserat: mechanics::solveDisplacements, warm-started along the rows.
+ * - kCosserat: mechanics::TipPredictor (tip_predictor.hpp), which applies the corrections,
+ *   gravity along the robot's direction and the friction history, warm-started along the rows.
  */
 #pragma once
 
