@@ -11,7 +11,8 @@
 namespace {
 
 const endo::host::RobotDescription& robot() {
-  static const endo::host::RobotDescription r = endo::host::loadRobotDescription(endo::host::defaultRobotPath());
+  static const endo::host::RobotDescription r =
+      endo::host::loadRobotDescription(endo::host::defaultRobotPath());
   return r;
 }
 

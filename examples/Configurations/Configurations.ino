@@ -11,14 +11,14 @@ endo::EndoRobot robot;
 
 // theta1, theta2 for segments 0, 1, 2.
 const float kPoses[][6] PROGMEM = {
-    {0, 0, 0, 0, 0, 0},        // straight
-    {0, 60, 0, 0, 0, 0},       // a) segment 0 towards +X
-    {0, 60, 90, 60, 0, 0},     // a) segment 1 joins, towards +Y
-    {0, 60, 90, 60, 180, 60},  // a) segment 2 joins, towards -X
-    {45, 40, 225, 60, 45, 80}, // b) an S-curve reaching back over the base
-    {90, 80, 90, 40, 90, 20},  // b) a wide arc towards +Y
-    {270, 30, 0, 70, 135, 50}, // b) a point inside the workspace, not on its surface
-    {0, 0, 0, 0, 0, 0},        // back to straight
+    {0, 0, 0, 0, 0, 0},         // straight
+    {0, 60, 0, 0, 0, 0},        // a) segment 0 towards +X
+    {0, 60, 90, 60, 0, 0},      // a) segment 1 joins, towards +Y
+    {0, 60, 90, 60, 180, 60},   // a) segment 2 joins, towards -X
+    {45, 40, 225, 60, 45, 80},  // b) an S-curve reaching back over the base
+    {90, 80, 90, 40, 90, 20},   // b) a wide arc towards +Y
+    {270, 30, 0, 70, 135, 50},  // b) a point inside the workspace, not on its surface
+    {0, 0, 0, 0, 0, 0},         // back to straight
 };
 const uint8_t kPoseCount = sizeof kPoses / sizeof kPoses[0];
 const uint32_t kHold_ms = 2000;

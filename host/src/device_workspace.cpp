@@ -1,8 +1,6 @@
 // The paper's exploration through the robot: pose, wait for arrival, read the servos back.
 #include "endo/host/device_workspace.hpp"
 
-#include "endo/core/angles.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,10 +9,11 @@
 #include <fstream>
 #include <limits>
 
+#include "endo/core/angles.h"
+
 namespace endo::host {
 
 namespace {
-
 
 /// Concatenates message parts in one string (no temporaries per `+`).
 template <typename... Parts>

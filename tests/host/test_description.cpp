@@ -316,11 +316,11 @@ TEST(Description, ModelCorrectionsDefaultToNone) {
   EXPECT_EQ(d.tracker.marker_offset_mm[2], 0.0);
 }
 TEST(Description, ModelCorrectionsAreRead) {
-  const std::string text = edited(
-      "max_bend_deg = 90\nchannels = [4, 5, 6, 7]",
-      "max_bend_deg = 90\nchannels = [4, 5, 6, 7]\n[segment.model]\n"
-      "tendon_zero_offset_mm = [0.1, -0.2, 0.3, 0]\ntendon_angle_offset_deg = 2.5\n"
-      "axial_stiffness_scale = 3\n") +
+  const std::string text =
+      edited("max_bend_deg = 90\nchannels = [4, 5, 6, 7]",
+             "max_bend_deg = 90\nchannels = [4, 5, 6, 7]\n[segment.model]\n"
+             "tendon_zero_offset_mm = [0.1, -0.2, 0.3, 0]\ntendon_angle_offset_deg = 2.5\n"
+             "axial_stiffness_scale = 3\n") +
       "\n[model]\ngravity_direction = [1, 0, 0]\nfriction_coefficient = 0.1\n"
       "tendon_compliance_mm_per_N = 0.01\n[tracker]\nbase_position_mm = [10, 20, 30]\n"
       "base_rotation_deg = [0, 0, 90]\nmarker_offset_mm = [0, 0, 12.5]\n";
@@ -341,19 +341,21 @@ TEST(Description, ModelCorrectionsAreRead) {
 TEST(Description, BadModelCorrectionsAreRefused) {
   const std::string seg = "max_bend_deg = 90\nchannels = [4, 5, 6, 7]";
   expectRejected(edited(seg, seg + "\n[segment.model]\ntendon_zero_offset_mm = [1, 2]"),
-                 "segment[1].model.tendon_zero_offset_mm", "variant.toml:[0-9]+:[0-9]+: .*one value per tendon");
+                 "segment[1].model.tendon_zero_offset_mm",
+                 "variant.toml:[0-9]+:[0-9]+: .*one value per tendon");
   expectRejected(edited(seg, seg + "\n[segment.model]\nbending_stiffness_scale = 0"),
-                 "segment[1].model.bending_stiffness_scale", "variant.toml:[0-9]+:[0-9]+: .*must be in");
+                 "segment[1].model.bending_stiffness_scale",
+                 "variant.toml:[0-9]+:[0-9]+: .*must be in");
   expectRejected(edited(seg, seg + "\n[segment.model]\ntendon_radial_offset_mm = -6"),
                  "segment[1].model.tendon_radial_offset_mm", "through the axis");
-  expectRejected(edited(seg, seg + "\n[segment.model]\nfriction = 0.1"), "segment[1].model.friction",
-                 "unknown field");
-  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 0, 0]\n", "model.gravity_direction",
-                 "variant.toml:[0-9]+:[0-9]+: .*zero vector");
-  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 1]\n", "model.gravity_direction",
-                 "needs 3 numbers");
-  expectRejected(defaultText() + "\n[model]\ntendon_pretension_N = -1\n", "model.tendon_pretension_N",
-                 "must be in");
+  expectRejected(edited(seg, seg + "\n[segment.model]\nfriction = 0.1"),
+                 "segment[1].model.friction", "unknown field");
+  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 0, 0]\n",
+                 "model.gravity_direction", "variant.toml:[0-9]+:[0-9]+: .*zero vector");
+  expectRejected(defaultText() + "\n[model]\ngravity_direction = [0, 1]\n",
+                 "model.gravity_direction", "needs 3 numbers");
+  expectRejected(defaultText() + "\n[model]\ntendon_pretension_N = -1\n",
+                 "model.tendon_pretension_N", "must be in");
   expectRejected(defaultText() + "\n[tracker]\nmarker_offset_mm = [0, 0, \"a\"]\n",
                  "tracker.marker_offset_mm[2]", "must be a number");
 }

@@ -18,7 +18,8 @@ TEST(Kinematics, StraightPoseIsTheStackOfDiscPitches) {
   ASSERT_EQ(frames.discs.size(), 15u);
   for (size_t d = 0; d < frames.discs.size(); ++d) {
     // disc d+1's top face: (d+1) * (gap 6 + height 4) mm up the Z axis, no rotation
-    EXPECT_NEAR((frames.discs[d].translation() - Eigen::Vector3d(0, 0, 10.0 * (d + 1))).norm(), 0, 1e-9);
+    EXPECT_NEAR((frames.discs[d].translation() - Eigen::Vector3d(0, 0, 10.0 * (d + 1))).norm(), 0,
+                1e-9);
     EXPECT_NEAR((frames.discs[d].linear() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-12);
   }
   EXPECT_NEAR(frames.tip.translation().z(), 150.0, 1e-9);

@@ -16,7 +16,6 @@
 
 #include "endo/host/plot.hpp"
 
-
 namespace endo::host {
 namespace {
 

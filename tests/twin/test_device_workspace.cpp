@@ -4,8 +4,6 @@
 // robot file), the CSVs must hold one row per commanded motion, and the figure must exist.
 // Also: a missing port and a twin that dies mid-run end with the documented exit codes.
 #include <gtest/gtest.h>
-
-#include "firmware_image.hpp"
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -24,6 +22,7 @@
 #include "endo/core/mapping.h"
 #include "endo/host/robot_description.hpp"
 #include "endo/host/workspace.hpp"
+#include "firmware_image.hpp"
 
 namespace {
 

@@ -36,11 +36,11 @@ struct FkArgs {
   std::string mapping;
   std::string model = "cc";
   bool no_gravity = false;
-  std::vector<double> gravity;     // m/s^2, world frame
-  std::vector<double> tensions;    // N, segment by segment, tendon by tendon
+  std::vector<double> gravity;        // m/s^2, world frame
+  std::vector<double> tensions;       // N, segment by segment, tendon by tendon
   std::vector<double> displacements;  // mm, segment by segment, tendon by tendon
-  std::vector<double> tip_force;   // N
-  std::vector<double> tip_moment;  // N mm
+  std::vector<double> tip_force;      // N
+  std::vector<double> tip_moment;     // N mm
   std::string csv_path;
   bool clamp = false;  ///< clamp a bend outside 0..max_bend_deg instead of refusing it
 };
@@ -79,9 +79,9 @@ mechanics::TendonValues perTendon(const host::RobotDescription& robot,
   int total = 0;
   for (int i = 0; i < robot.segmentCount(); ++i) total += robot.core.segments[i].tendon_count;
   if (static_cast<int>(values.size()) != total) {
-    throw UsageError(std::string(option) + " needs one value per tendon (" +
-                     std::to_string(total) + ", " + unit +
-                     "), segment by segment, base first; got " + std::to_string(values.size()));
+    throw UsageError(std::string(option) + " needs one value per tendon (" + std::to_string(total) +
+                     ", " + unit + "), segment by segment, base first; got " +
+                     std::to_string(values.size()));
   }
   mechanics::TendonValues out;
   int n = 0;

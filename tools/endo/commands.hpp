@@ -14,12 +14,12 @@ void addDesignCommand(CLI::App& app);
 void addFkCommand(CLI::App& app);
 void addFirmwareConfigCommand(CLI::App& app);
 void addWorkspaceCommand(CLI::App& app);
-void addSerialCommands(CLI::App& app);  // connect, send, run (cmd_serial.cpp)
-void addEvaluateCommand(CLI::App& app);  // cmd_evaluate.cpp
+void addSerialCommands(CLI::App& app);    // connect, send, run (cmd_serial.cpp)
+void addEvaluateCommand(CLI::App& app);   // cmd_evaluate.cpp
 void addCalibrateCommand(CLI::App& app);  // cmd_calibrate.cpp
-void addPredictCommand(CLI::App& app);  // cmd_predict.cpp
-void addIkCommand(CLI::App& app);  // cmd_ik.cpp
-void addPathCommand(CLI::App& app);  // cmd_path.cpp
-void addMergeCommand(CLI::App& app);  // cmd_merge.cpp
+void addPredictCommand(CLI::App& app);    // cmd_predict.cpp
+void addIkCommand(CLI::App& app);         // cmd_ik.cpp
+void addPathCommand(CLI::App& app);       // cmd_path.cpp
+void addMergeCommand(CLI::App& app);      // cmd_merge.cpp
 
 }  // namespace endo::tool

@@ -7,7 +7,8 @@
 
 namespace endo::tool {
 
-void drawWorkspaceFigure(const host::RobotDescription& robot, const std::vector<host::WorkspaceSample>& kept,
+void drawWorkspaceFigure(const host::RobotDescription& robot,
+                         const std::vector<host::WorkspaceSample>& kept,
                          const host::WorkspaceStats& stats, const std::string& model_text,
                          const std::string& png_path) {
   host::WorkspaceFigure figure;
@@ -26,7 +27,8 @@ void drawWorkspaceFigure(const host::RobotDescription& robot, const std::vector<
   figure.overlays.push_back(spine);
   char footer[256];
   std::snprintf(footer, sizeof footer,
-                "%d of %d motions reached, %d skipped below the base plane; max reach %.1f mm; convex hull %.1f cm^3",
+                "%d of %d motions reached, %d skipped below the base plane; max reach %.1f mm; "
+                "convex hull %.1f cm^3",
                 stats.reached, stats.composed, stats.skipped_below_base, stats.max_reach_mm,
                 stats.hull_volume_mm3 / 1000.0);
   figure.footer = footer;

@@ -12,7 +12,8 @@
 namespace endo::tool {
 
 /// Draws tips coloured by height, with the spine at rest for scale, in four views.
-void drawWorkspaceFigure(const host::RobotDescription& robot, const std::vector<host::WorkspaceSample>& kept,
+void drawWorkspaceFigure(const host::RobotDescription& robot,
+                         const std::vector<host::WorkspaceSample>& kept,
                          const host::WorkspaceStats& stats, const std::string& model_text,
                          const std::string& png_path);
 

@@ -27,11 +27,11 @@ class DescriptionError : public std::runtime_error {
  * Either derived from the ligament geometry and material, or given directly in the file.
  */
 struct BackboneStiffness {
-  double youngs_modulus_mpa = 0;  ///< E, N/mm^2
-  double shear_modulus_mpa = 0;   ///< G, N/mm^2
-  double area_mm2 = 0;            ///< A, load-bearing cross-section
-  double bending_inertia_mm4 = 0; ///< I about either bending axis (Ixx = Iyy assumed)
-  double polar_inertia_mm4 = 0;   ///< J, torsion constant
+  double youngs_modulus_mpa = 0;   ///< E, N/mm^2
+  double shear_modulus_mpa = 0;    ///< G, N/mm^2
+  double area_mm2 = 0;             ///< A, load-bearing cross-section
+  double bending_inertia_mm4 = 0;  ///< I about either bending axis (Ixx = Iyy assumed)
+  double polar_inertia_mm4 = 0;    ///< J, torsion constant
   /// E*I in N mm^2
   double bendingStiffness() const { return youngs_modulus_mpa * bending_inertia_mm4; }
   /// G*J in N mm^2
@@ -102,11 +102,11 @@ struct TrackerPlacement {
 /// A loaded, validated robot description.
 struct RobotDescription {
   std::string name;
-  std::string source_path;    ///< file it was read from
-  RobotConfig core{};         ///< what the portable core and firmware use
-  std::vector<SegmentPhysics> physics;  ///< one per segment
-  std::string default_mapping = "paper";  ///< "paper" or "cc"
-  double servo_psi_max_deg = 180;  ///< usable servo rotation used by eq. (1)
+  std::string source_path;                  ///< file it was read from
+  RobotConfig core{};                       ///< what the portable core and firmware use
+  std::vector<SegmentPhysics> physics;      ///< one per segment
+  std::string default_mapping = "paper";    ///< "paper" or "cc"
+  double servo_psi_max_deg = 180;           ///< usable servo rotation used by eq. (1)
   std::vector<bool> pulley_radius_derived;  ///< per segment: radius came from eq. (1)
   std::string currency = "GBP";
   std::vector<BomItem> bom;
