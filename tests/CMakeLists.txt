@@ -159,13 +159,13 @@ endo_cli_test(fk_displacements ARGS fk --model cosserat --displacements 2 0 0 0 
 endo_cli_test(fk_displacements_cc ARGS fk --displacements 2 0 -2 0 2 0 -2 0 2 0 -2 0 MATCH "tip +44.559 +0.000")
 endo_cli_test(fk_displacements_count FAIL EXIT 64 ARGS fk --displacements 1 2 3 MATCH "one value per tendon")
 set(predict_in ${CMAKE_CURRENT_BINARY_DIR}/predict_commands.csv)
-file(WRITE ${predict_in} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg,label\n0,30,90,20,180,40,a\n")
+file(WRITE ${predict_in} "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3,label\n0,30,90,20,180,40,a\n")
 set(predict_bad ${CMAKE_CURRENT_BINARY_DIR}/predict_bad.csv)
-file(WRITE ${predict_bad} "theta1_s1_deg,theta2_s1_deg,theta1_s2_deg,theta2_s2_deg,theta1_s3_deg,theta2_s3_deg\n0,30,90,20,180,x\n")
+file(WRITE ${predict_bad} "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3\n0,30,90,20,180,x\n")
 endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
   --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
 endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
-  MATCH "predict_bad.csv:2:16: column theta2_s3_deg: not a finite number")
+  MATCH "predict_bad.csv:2:16: column theta2_deg_3: not a finite number")
 # endo ik: a solve, an unreachable target (exit 1, naming the nearest point), bad input.
 endo_cli_test(ik_solve ARGS ik --to 40 20 120 MATCH "solved: error.*command: pose")
 endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"status\": \"ok\"")

@@ -158,7 +158,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       sink.out.clear();
       protocol.receive(c, now);
       bool blank = true;
-      for (char ch : line) blank = blank && (ch == ' ' || ch == '\t' || ch == ',');
+      // Blank: only spaces and tabs (a line of separators such as ",,," is answered as an
+      // unknown command, docs/protocol.md).
+      for (char ch : line) blank = blank && (ch == ' ' || ch == '\t');
       // A line past the length limit is answered "line too long" even when it is all blanks.
       if (line.size() > endo::kMaxLineLength) blank = false;
       const size_t answers = countAnswers(sink.out);
