@@ -110,13 +110,14 @@ class Qhull {
 HullMesh meshOf(qhT* qh) {
   HullMesh mesh;
   std::unordered_map<int, int> index_of_point;  // Qhull point id -> mesh vertex
-  facetT* facet;
   vertexT *vertex, **vertexp;
-  FORALLfacets {
+  // Qhull's FORALLfacets, written out (cppcheck cannot see through the macro).
+  for (facetT* facet = qh->facet_list; facet && facet->next; facet = facet->next) {
     if (facet->visible || qh_setsize(qh, facet->vertices) != 3) continue;
     std::array<int, 3> t{};
     int n = 0;
     FOREACHvertex_(facet->vertices) {
+      // cppcheck-suppress legacyUninitvar ; vertex is set by Qhull's FOREACHvertex_ macro
       const int id = qh_pointid(qh, vertex->point);
       auto [it, added] = index_of_point.emplace(id, static_cast<int>(mesh.vertices.size()));
       if (added) {

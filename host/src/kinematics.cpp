@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "endo/core/angles.h"
+
 namespace endo::host {
 
 double sinc(double x) {
@@ -152,8 +154,6 @@ inline void arcFactors(double x2, double& g, double& f) {
   g = sinc_h * cos_h;
   f = 0.5 * sinc_h * sinc_h;
 }
-
-constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 

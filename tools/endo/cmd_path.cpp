@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "endo/core/angles.h"
 #include "endo/host/plot.hpp"
 #include "exit_codes.hpp"
 #include "ik_report.hpp"
@@ -16,8 +17,6 @@
 namespace endo::tool {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = 180.0 / kPi;
 
 struct PathArgs {

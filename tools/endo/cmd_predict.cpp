@@ -12,14 +12,13 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "endo/core/angles.h"
 #include "endo/host/mechanics/tip_predictor.hpp"
 
 namespace endo::tool {
 
 namespace {
 namespace mechanics = host::mechanics;
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 struct PredictArgs {
   std::string robot_path;
@@ -183,8 +182,8 @@ void runPredict(const PredictArgs& args) {
     } else {
       Pose pose = straightPose();
       for (int i = 0; i < robot.segmentCount(); ++i) {
-        pose.theta1_rad[i] = static_cast<float>(rows[r][2 * i] * kDegToRad);
-        pose.theta2_rad[i] = static_cast<float>(rows[r][2 * i + 1] * kDegToRad);
+        pose.theta1_rad[i] = static_cast<float>(rows[r][2 * i] * kRadPerDeg);
+        pose.theta2_rad[i] = static_cast<float>(rows[r][2 * i + 1] * kRadPerDeg);
       }
       p = predictor.predictFromPose(pose, mapping);
     }

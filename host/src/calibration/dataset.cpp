@@ -217,6 +217,7 @@ Dataset readRows(const std::string& path, const std::vector<CsvRow>& rows, size_
 
 std::vector<int> robotTendonCounts(const RobotDescription& robot) {
   std::vector<int> counts;
+  counts.reserve(static_cast<size_t>(robot.segmentCount()));
   for (int s = 0; s < robot.segmentCount(); ++s)
     counts.push_back(robot.core.segments[s].tendon_count);
   return counts;

@@ -52,7 +52,7 @@ RigidTransform fitRigid(const std::vector<Eigen::Vector3d>& from,
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < n; ++i) h += (from[i] - cf) * (to[i] - ct).transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  const Eigen::Vector3d& sv = svd.singularValues();
   // Points on a line (or fewer than 3) leave the rotation undetermined: translation only.
   if (n >= 3 && sv(1) > 1e-9 * std::max(1.0, sv(0))) {
     Eigen::Matrix3d d = Eigen::Matrix3d::Identity();

@@ -14,6 +14,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "endo/core/angles.h"
 #include "endo/host/calibration/evaluation.hpp"
 
 namespace endo::host::calibration {
@@ -66,6 +67,7 @@ class PassEvaluator {
   std::vector<bool> failures(const std::vector<double>& x) const {
     const std::vector<TipPrediction> p = predictTips(apply(x), model_, displacements_, options_);
     std::vector<bool> out;
+    out.reserve(p.size());
     for (const TipPrediction& t : p) out.push_back(!t.ok);
     return out;
   }
@@ -343,7 +345,6 @@ std::vector<std::string> singleTendonFirstStep(RobotDescription& robot, const Da
   Eigen::Vector3d rest = Eigen::Vector3d::Zero();
   for (const auto& t : rest_tips) rest += robot_frame(t);
   if (!rest_tips.empty()) rest /= static_cast<double>(rest_tips.size());
-  constexpr double kPi = 3.14159265358979323846;
   for (const auto& [key, pulls] : singles) {
     if (pulls.size() < 3) continue;
     const auto [s, k] = key;
@@ -532,7 +533,7 @@ FitReport calibrate(const RobotDescription& robot_in, const Dataset& data,
       for (Eigen::Index c = 0; c < p; ++c) scale(c) = j.col(c).norm() > 0 ? j.col(c).norm() : 1.0;
       const Eigen::MatrixXd js = j * scale.cwiseInverse().asDiagonal();
       const Eigen::JacobiSVD<Eigen::MatrixXd> svd(js, Eigen::ComputeThinV);
-      const Eigen::VectorXd sv = svd.singularValues();
+      const Eigen::VectorXd& sv = svd.singularValues();
       const double tol = 1e-6 * (sv.size() ? sv(0) : 1.0);
       Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(p, p);
       std::vector<bool> undetermined(static_cast<size_t>(p), false);

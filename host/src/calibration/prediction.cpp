@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "endo/core/actuation.h"
+#include "endo/core/angles.h"
 #include "endo/core/mapping.h"
 #include "endo/host/mechanics/corrections.hpp"
 #include "endo/host/mechanics/pcc.hpp"
@@ -17,8 +18,6 @@
 namespace endo::host::calibration {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 using mechanics::TendonValues;

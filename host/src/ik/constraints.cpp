@@ -3,14 +3,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "endo/core/angles.h"
 #include "endo/host/ik/tip_model.hpp"
 #include "endo/host/kinematics.hpp"
 
 namespace endo::host::ik {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 int tendonTotal(const RobotConfig& robot) {
   int n = 0;

@@ -12,13 +12,12 @@
 #include <stdexcept>
 #include <utility>
 
+#include "endo/core/angles.h"
 #include "endo/host/kinematics.hpp"
 
 namespace endo::host::ik {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 // Constraint rows outweigh the task so that the damped step satisfies them first.
 constexpr double kConstraintWeight = 10.0;
 
@@ -120,7 +119,7 @@ struct IkSolver::Local {
   int evaluations = 0;
 };
 
-IkSolver::IkSolver(std::unique_ptr<TipModel> model, CommandSpace space, IkOptions options)
+IkSolver::IkSolver(std::unique_ptr<TipModel> model, CommandSpace space, const IkOptions& options)
     : model_(std::move(model)), space_(std::move(space)), options_(options) {
   if (!model_) throw std::invalid_argument("IkSolver needs a model");
   lower_ = model_->lower();

@@ -3,13 +3,12 @@
 #include <cmath>
 #include <vector>
 
+#include "endo/core/angles.h"
 #include "endo/host/kinematics.hpp"
 
 namespace endo::host::ik {
 
 namespace {
-
-constexpr double kTwoPi = 6.28318530717958647692;
 
 /// A rigid motion (R, p) and its derivatives with respect to one segment's (bx, by).
 struct Rigid {
@@ -17,6 +16,7 @@ struct Rigid {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
 };
 
+// NOLINTNEXTLINE(bugprone-reserved-identifier): clang-tidy flags the implicit copy of d[2]
 struct RigidWithDerivative {
   Rigid t;
   Rigid d[2];  // d/dbx, d/dby (R and p parts; d[k].R is not a rotation)

@@ -119,7 +119,7 @@ struct CommandSpace {
 class IkSolver {
  public:
   /// A solver in a space; use makeBendingSolver() for the usual configuration space.
-  IkSolver(std::unique_ptr<TipModel> model, CommandSpace space, IkOptions options);
+  IkSolver(std::unique_ptr<TipModel> model, CommandSpace space, const IkOptions& options);
 
   /**
    * Solves for a target. Warm from the last answer when there is one (falls back to a cold
