@@ -21,9 +21,10 @@ if [ "${ENDO_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== tests under ASan + UBSan =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
-    ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "lint|slow" -E '^Fit\.'
-  # The calibration fits (Fit.*, thousands of model evaluations under Ceres) take seconds
-  # optimized but many minutes unoptimized under ASan: they run in the first pass only; the
-  # dataset, merge, writer and evaluation tests of the same program still run here.
+    ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "lint|slow" \
+    -E '^(Fit|CosseratRoundTrip)\.'
+  # The calibration fits (Fit.*) and the Cosserat IK round trip (thousands of Cosserat solves)
+  # take seconds optimized but many minutes unoptimized under ASan: they run in the first pass
+  # only; every other test of their programs still runs here.
 fi
 echo "scripts/test.sh: all tests passed"
