@@ -23,17 +23,6 @@ std::string cat(const Parts&... parts) {
   return out;
 }
 
-/// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5").
-std::string formatNumber(double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", value);
-  std::string s = buf;
-  s.erase(s.find_last_not_of('0') + 1);
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  if (s == "-0") s = "0";
-  return s;
-}
-
 /// The firmware must drive the robot the host predicts for: same segment count.
 std::string checkFirmware(ProtocolClient& client, const RobotDescription& robot) {
   const Capabilities& caps = client.capabilities();

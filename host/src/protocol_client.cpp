@@ -106,7 +106,13 @@ double numberField(std::string_view data, std::string_view key, std::string_view
   return value;
 }
 
-/// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5").
+std::string contextOr(std::string_view context, std::string_view command) {
+  return context.empty() ? cat("`", std::string(command), "`") : std::string(context);
+}
+
+}  // namespace
+
+// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5").
 std::string formatNumber(double value) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", value);
@@ -116,12 +122,6 @@ std::string formatNumber(double value) {
   if (s == "-0") s = "0";
   return s;
 }
-
-std::string contextOr(std::string_view context, std::string_view command) {
-  return context.empty() ? cat("`", std::string(command), "`") : std::string(context);
-}
-
-}  // namespace
 
 int exitCodeFor(const SerialError& e) {
   switch (e.kind()) {

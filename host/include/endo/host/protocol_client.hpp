@@ -53,6 +53,10 @@ class DeviceError : public std::runtime_error {
 
 /// Exit code of the `endo` tool for a port failure: 3 disconnected, 4 timeout, 5 cannot open.
 int exitCodeFor(const SerialError& e);
+
+/// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5"): how
+/// the host writes numbers into protocol lines.
+std::string formatNumber(double value);
 /// Exit code for a protocol failure (1).
 inline int exitCodeFor(const DeviceError&) { return 1; }
 
