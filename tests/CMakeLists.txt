@@ -159,13 +159,13 @@ endo_cli_test(fk_displacements ARGS fk --model cosserat --displacements 2 0 0 0 
 endo_cli_test(fk_displacements_cc ARGS fk --displacements 2 0 -2 0 2 0 -2 0 2 0 -2 0 MATCH "tip +44.559 +0.000")
 endo_cli_test(fk_displacements_count FAIL EXIT 64 ARGS fk --displacements 1 2 3 MATCH "one value per tendon")
 set(predict_in ${CMAKE_CURRENT_BINARY_DIR}/predict_commands.csv)
-file(WRITE ${predict_in} "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3,label\n0,30,90,20,180,40,a\n")
+file(WRITE ${predict_in} "theta1_deg_0,theta2_deg_0,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,label\n0,30,90,20,180,40,a\n")
 set(predict_bad ${CMAKE_CURRENT_BINARY_DIR}/predict_bad.csv)
-file(WRITE ${predict_bad} "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3\n0,30,90,20,180,x\n")
+file(WRITE ${predict_bad} "theta1_deg_0,theta2_deg_0,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2\n0,30,90,20,180,x\n")
 endo_cli_test(predict ARGS predict --model pcc --mapping cc --in ${predict_in}
   --out ${CMAKE_CURRENT_BINARY_DIR}/predict_out.csv MATCH "1 rows, model pcc, 0 failed")
 endo_cli_test(predict_bad_cell FAIL EXIT 1 ARGS predict --in ${predict_bad} --out ${CMAKE_CURRENT_BINARY_DIR}/p.csv
-  MATCH "predict_bad.csv:2:16: column theta2_deg_3: not a finite number")
+  MATCH "predict_bad.csv:2:16: column 'theta2_deg_2': 'x' is not a number")
 # endo ik: a solve, an unreachable target (exit 1, naming the nearest point), bad input.
 endo_cli_test(ik_solve ARGS ik --to 40 20 120 MATCH "solved: error.*command: pose")
 endo_cli_test(ik_json ARGS ik --to 40 20 120 --json --goal mid-range MATCH "\"status\": \"ok\"")
@@ -180,7 +180,7 @@ endo_cli_test(path_circle ARGS path --circle 0 0 120 30 --speed 25 --out ${CMAKE
 endo_cli_test(path_bad_waypoints FAIL ARGS path --waypoints ${bad_waypoints} --speed 10 --out ${CMAKE_CURRENT_BINARY_DIR}/cli_path_bad
   MATCH "bad_waypoints.csv:3:4: not a number")
 # Calibration commands (docs/calibration.md): a small dataset, a bad one, an unknown group.
-set(cal_header "time_s,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3,tip_x_mm,tip_y_mm,tip_z_mm")
+set(cal_header "time_s,theta1_deg_0,theta2_deg_0,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,tip_x_mm,tip_y_mm,tip_z_mm")
 set(cal_good ${CMAKE_CURRENT_BINARY_DIR}/cal_good.csv)
 file(WRITE ${cal_good} "${cal_header}\n0,0,0,0,0,0,0,0,0,150\n1,0,30,90,30,180,30,10,5,140\n2,90,20,0,0,0,0,-3,12,145\n3,180,40,0,10,90,10,-20,2,135\n")
 set(cal_bad ${CMAKE_CURRENT_BINARY_DIR}/cal_bad.csv)

@@ -18,8 +18,8 @@ const RobotDescription& robot() {
 
 std::string pullHeader() {
   std::string h = "time_s";
-  for (int s = 1; s <= 3; ++s)
-    for (int k = 1; k <= 4; ++k) h += ",pull_mm_" + std::to_string(s) + "_" + std::to_string(k);
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < 4; ++k) h += ",pull_mm_" + std::to_string(s) + "_" + std::to_string(k);
   return h + ",tip_x_mm,tip_y_mm,tip_z_mm";
 }
 
@@ -60,7 +60,7 @@ TEST(Dataset, ReadsTheToolkitLayout) {
 
 TEST(Dataset, ReadsPoseAndServoCommandsAndReadBack) {
   const std::string pose =
-      "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3,tip_x_mm,tip_"
+      "theta1_deg_0,theta2_deg_0,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,tip_x_mm,tip_"
       "y_mm,tip_z_mm\n"
       "0,30,90,30,180,30,1,2,3\n";
   const Dataset p = parseDataset(pose, "pose.csv", robot());
@@ -70,11 +70,11 @@ TEST(Dataset, ReadsPoseAndServoCommandsAndReadBack) {
   const mechanics::TendonValues d = commandDisplacements(robot(), p, p.rows[0]);
   EXPECT_GT(d(0, 0), 1.0);
   std::string servo;
-  for (int s = 1; s <= 3; ++s)
-    for (int k = 1; k <= 4; ++k)
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < 4; ++k)
       servo += "servo_deg_" + std::to_string(s) + "_" + std::to_string(k) + ",";
-  for (int s = 1; s <= 3; ++s)
-    for (int k = 1; k <= 4; ++k)
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < 4; ++k)
       servo += "readback_deg_" + std::to_string(s) + "_" + std::to_string(k) + ",";
   servo += "tip_x_mm,tip_y_mm,tip_z_mm\n";
   for (int i = 0; i < 12; ++i) servo += "10,";
@@ -118,8 +118,8 @@ TEST(Dataset, BadInputNamesFileLineAndColumn) {
   const std::string h = pullHeader();
   // Missing column.
   std::string no_tendon = h;
-  no_tendon.replace(no_tendon.find(",pull_mm_2_3"), 12, "");
-  EXPECT_NE(errorOf(no_tendon + "\n").find("data.csv:1: missing column 'pull_mm_2_3'"),
+  no_tendon.replace(no_tendon.find(",pull_mm_1_2"), 12, "");
+  EXPECT_NE(errorOf(no_tendon + "\n").find("data.csv:1: missing column 'pull_mm_1_2'"),
             std::string::npos)
       << errorOf(no_tendon + "\n");
   // Non-number: line 3, the field's column.
@@ -152,11 +152,11 @@ TEST(Dataset, BadInputNamesFileLineAndColumn) {
   EXPECT_NE(errorOf(h + "\n" + pullRow(1, 150) + ",7\n").find("17 fields where the header has 16"),
             std::string::npos);
   // A tendon the robot does not have, a segment too many.
-  EXPECT_NE(errorOf(h + ",pull_mm_1_5\n").find("segment 1 of the robot has 4 tendons"),
+  EXPECT_NE(errorOf(h + ",pull_mm_0_4\n").find("segment 0 of the robot has 4 tendons"),
             std::string::npos);
-  EXPECT_NE(errorOf(h + ",pull_mm_4_1\n").find("the robot has 3 segments"), std::string::npos);
+  EXPECT_NE(errorOf(h + ",pull_mm_3_0\n").find("the robot has 3 segments"), std::string::npos);
   // Two command kinds, no command, no tip, no rows, bad split, time going backwards.
-  EXPECT_NE(errorOf(h + ",servo_deg_1_1\n").find("more than one kind of command"),
+  EXPECT_NE(errorOf(h + ",servo_deg_0_0\n").find("more than one kind of command"),
             std::string::npos);
   EXPECT_NE(errorOf("tip_x_mm,tip_y_mm,tip_z_mm\n1,2,3\n").find("no command columns"),
             std::string::npos);
@@ -198,17 +198,17 @@ TEST(Dataset, ImportsAnotherLayoutThroughAMappingFile) {
   for (int s = 1; s <= 3; ++s)
     for (int k = 1; k <= 4; ++k) {
       const int col = s == 2 ? 4 * (s - 1) + (5 - k) : 4 * (s - 1) + k;
-      mapping += "[[command.tendon]]\nsegment = " + std::to_string(s) +
-                 "\ntendon = " + std::to_string(k) + "\ncolumn = \"L" + std::to_string(col) +
+      mapping += "[[command.tendon]]\nsegment = " + std::to_string(s - 1) +
+                 "\ntendon = " + std::to_string(k - 1) + "\ncolumn = \"L" + std::to_string(col) +
                  "\"\nsign = -1\n";
     }
   mapping += "[tip]\nx = \"px\"\ny = \"py\"\nz = 16\nscale = 1000\n[split]\ncolumn = \"set\"\n";
   const Dataset d = parseMappedDataset(data, "lab.csv", mapping, "lab.toml", robot());
   ASSERT_EQ(d.rows.size(), 2u);
   EXPECT_DOUBLE_EQ(d.rows[1].time_s, 0.5);
-  EXPECT_NEAR(d.rows[0].command[0], 0.1, 1e-12);  // segment 1 tendon 1 = L1, sign -1
-  EXPECT_NEAR(d.rows[0].command[4], 0.8, 1e-12);  // segment 2 tendon 1 = L8
-  EXPECT_NEAR(d.rows[0].command[7], 0.5, 1e-12);  // segment 2 tendon 4 = L5
+  EXPECT_NEAR(d.rows[0].command[0], 0.1, 1e-12);  // segment 0 tendon 0 = L1, sign -1
+  EXPECT_NEAR(d.rows[0].command[4], 0.8, 1e-12);  // segment 1 tendon 0 = L8
+  EXPECT_NEAR(d.rows[0].command[7], 0.5, 1e-12);  // segment 1 tendon 3 = L5
   EXPECT_NEAR(d.rows[0].tip_mm.z(), 150, 1e-9);
   EXPECT_EQ(d.rows[1].split, Split::kTest);
   // Mapping errors name the mapping file and the offending key.
@@ -226,7 +226,7 @@ TEST(Dataset, ImportsAnotherLayoutThroughAMappingFile) {
   EXPECT_NE(mappingError(wrong_column).find("no column named 'qx'"), std::string::npos)
       << mappingError(wrong_column);
   std::string missing_tendon = mapping;
-  missing_tendon.replace(missing_tendon.find("[[command.tendon]]\nsegment = 3\ntendon = 4"), 18,
+  missing_tendon.replace(missing_tendon.find("[[command.tendon]]\nsegment = 2\ntendon = 3"), 18,
                          "[unused]");
   EXPECT_NE(mappingError(missing_tendon).find("lab.toml"), std::string::npos)
       << mappingError(missing_tendon);

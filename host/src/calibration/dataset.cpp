@@ -225,7 +225,7 @@ std::vector<int> robotTendonCounts(const RobotDescription& robot) {
 
 // --- The toolkit's own layout ---------------------------------------------------------------
 
-// Splits "pull_mm_2_3" into its stem, unit and indices.
+// Splits "pull_mm_2_3" into its stem, unit and (0-based) indices.
 struct ColumnName {
   std::string stem, unit;
   std::vector<int> indices;
@@ -246,7 +246,7 @@ ColumnName parseColumnName(const std::string& name, int unit_position) {
   for (size_t i = static_cast<size_t>(unit_position) + 1; i < parts.size(); ++i) {
     char* end = nullptr;
     const long v = std::strtol(parts[i].c_str(), &end, 10);
-    if (parts[i].empty() || *end != '\0' || v < 1 || v > 99) {
+    if (parts[i].empty() || *end != '\0' || v < 0 || v > 98) {
       out.indices_ok = false;
     } else {
       out.indices.push_back(static_cast<int>(v));
@@ -291,17 +291,19 @@ ColumnMap nativeMap(const std::string& path, const CsvRow& header, const RobotDe
       if (!cn.indices_ok || static_cast<int>(cn.indices.size()) != st.indices) {
         failAt(path, header.line, col,
                "column '" + name + "': expected " + std::to_string(st.indices) +
-                   " index(es) after the unit (1-based segment, tendon)");
+                   " index(es) after the unit (0-based segment, tendon)");
       }
-      if (st.indices >= 1 && cn.indices[0] > n_seg) {
+      if (st.indices >= 1 && cn.indices[0] >= n_seg) {
         failAt(path, header.line, col,
-               "column '" + name + "': the robot has " + std::to_string(n_seg) + " segments");
+               "column '" + name + "': the robot has " + std::to_string(n_seg) +
+                   " segments, numbered from 0");
       }
-      if (st.indices == 2 && cn.indices[1] > counts[static_cast<size_t>(cn.indices[0] - 1)]) {
+      if (st.indices == 2 && cn.indices[1] >= counts[static_cast<size_t>(cn.indices[0])]) {
         failAt(path, header.line, col,
                "column '" + name + "': segment " + std::to_string(cn.indices[0]) +
                    " of the robot has " +
-                   std::to_string(counts[static_cast<size_t>(cn.indices[0] - 1)]) + " tendons");
+                   std::to_string(counts[static_cast<size_t>(cn.indices[0])]) +
+                   " tendons, numbered from 0");
       }
     }
   }
@@ -320,17 +322,17 @@ ColumnMap nativeMap(const std::string& path, const CsvRow& header, const RobotDe
   };
   auto per_tendon = [&](const std::string& prefix) {
     std::vector<ColumnSource> out;
-    for (int s = 1; s <= n_seg; ++s) {
-      for (int k = 1; k <= counts[static_cast<size_t>(s - 1)]; ++k) {
-        out.push_back(require(prefix + std::to_string(s) + "_" + std::to_string(k),
-                              "one per tendon of every segment"));
+    for (int s = 0; s < n_seg; ++s) {
+      for (int k = 0; k < counts[static_cast<size_t>(s)]; ++k) {
+        out.push_back(require(tendonColumnName(prefix, s, k), "one per tendon of every segment"));
       }
     }
     return out;
   };
-  const bool has_pull = source("pull_mm_1_1").has_value();
-  const bool has_servo = source("servo_deg_1_1").has_value();
-  const bool has_pose = source("theta1_deg_1").has_value() || source("theta2_deg_1").has_value();
+  const bool has_pull = source(tendonColumnName("pull_mm_", 0, 0)).has_value();
+  const bool has_servo = source(tendonColumnName("servo_deg_", 0, 0)).has_value();
+  const bool has_pose = source(segmentColumnName("theta1_deg_", 0)).has_value() ||
+                        source(segmentColumnName("theta2_deg_", 0)).has_value();
   if (has_pull + has_servo + has_pose > 1) {
     failAt(path, header.line, 0,
            "more than one kind of command (pull_mm_*, servo_deg_*, theta*_deg_*): keep one");
@@ -343,16 +345,16 @@ ColumnMap nativeMap(const std::string& path, const CsvRow& header, const RobotDe
     map.command = per_tendon("servo_deg_");
   } else if (has_pose) {
     map.kind = CommandKind::kPose;
-    for (int s = 1; s <= n_seg; ++s) {
-      map.command.push_back(require("theta1_deg_" + std::to_string(s), "one per segment"));
-      map.command.push_back(require("theta2_deg_" + std::to_string(s), "one per segment"));
+    for (int s = 0; s < n_seg; ++s) {
+      map.command.push_back(require(segmentColumnName("theta1_deg_", s), "one per segment"));
+      map.command.push_back(require(segmentColumnName("theta2_deg_", s), "one per segment"));
     }
   } else {
     failAt(path, header.line, 0,
            "no command columns: give pull_mm_S_K, servo_deg_S_K or theta1_deg_S/theta2_deg_S");
   }
   map.tendon_counts = counts;
-  if (source("readback_deg_1_1")) map.readback = per_tendon("readback_deg_");
+  if (source(tendonColumnName("readback_deg_", 0, 0))) map.readback = per_tendon("readback_deg_");
   map.time = source("time_s");
   const char* tip[3] = {"tip_x_mm", "tip_y_mm", "tip_z_mm"};
   const char* dir[3] = {"dir_x", "dir_y", "dir_z"};
@@ -462,6 +464,14 @@ const char* commandKindName(CommandKind kind) {
   return "?";
 }
 
+std::string tendonColumnName(const std::string& prefix, int segment, int tendon) {
+  return prefix + std::to_string(segment) + "_" + std::to_string(tendon);
+}
+
+std::string segmentColumnName(const std::string& prefix, int segment) {
+  return prefix + std::to_string(segment);
+}
+
 const char* splitName(Split split) {
   switch (split) {
     case Split::kTrain:
@@ -557,15 +567,15 @@ Dataset parseMappedDataset(const std::string& data_text, const std::string& data
       const toml::table* t = e.as_table();
       m.checkKeys(t, "command.tendon", {"segment", "tendon", "column", "scale", "sign", "offset"});
       const double seg = m.number(t, "segment", 0), ten = m.number(t, "tendon", 0);
-      if (seg < 1 || seg > n_seg || seg != std::floor(seg)) {
-        m.fail(t,
-               "command.tendon.segment: 1.." + std::to_string(n_seg) + " (the robot's segments)");
+      if (seg < 0 || seg >= n_seg || seg != std::floor(seg)) {
+        m.fail(t, "command.tendon.segment: 0.." + std::to_string(n_seg - 1) +
+                      " (the robot's segments, numbered from 0)");
       }
       const int s = static_cast<int>(seg);
-      if (ten < 1 || ten > counts[static_cast<size_t>(s - 1)] || ten != std::floor(ten)) {
-        m.fail(t, "command.tendon.tendon: 1.." +
-                      std::to_string(counts[static_cast<size_t>(s - 1)]) + " (tendons of segment " +
-                      std::to_string(s) + ")");
+      if (ten < 0 || ten >= counts[static_cast<size_t>(s)] || ten != std::floor(ten)) {
+        m.fail(t, "command.tendon.tendon: 0.." +
+                      std::to_string(counts[static_cast<size_t>(s)] - 1) + " (tendons of segment " +
+                      std::to_string(s) + ", numbered from 0)");
       }
       const double sign = m.number(t, "sign", 1);
       if (sign != 1 && sign != -1) m.fail(t->get("sign"), "command.tendon.sign: 1 or -1");
@@ -576,8 +586,8 @@ Dataset parseMappedDataset(const std::string& data_text, const std::string& data
                       std::to_string(key.second) + " given twice");
       by_tendon[key] = m.column(t, "column", header, has_header, scale, m.number(t, "offset", 0));
     }
-    for (int s = 1; s <= n_seg; ++s) {
-      for (int k = 1; k <= counts[static_cast<size_t>(s - 1)]; ++k) {
+    for (int s = 0; s < n_seg; ++s) {
+      for (int k = 0; k < counts[static_cast<size_t>(s)]; ++k) {
         auto it = by_tendon.find({s, k});
         if (it == by_tendon.end()) {
           m.fail(command, "command: no [[command.tendon]] for segment " + std::to_string(s) +
@@ -596,13 +606,14 @@ Dataset parseMappedDataset(const std::string& data_text, const std::string& data
       const toml::table* t = e.as_table();
       m.checkKeys(t, "command.segment", {"segment", "theta1", "theta2", "scale"});
       const double seg = m.number(t, "segment", 0);
-      if (seg < 1 || seg > n_seg || seg != std::floor(seg))
-        m.fail(t, "command.segment.segment: 1.." + std::to_string(n_seg));
+      if (seg < 0 || seg >= n_seg || seg != std::floor(seg))
+        m.fail(t, "command.segment.segment: 0.." + std::to_string(n_seg - 1) +
+                      " (the robot's segments, numbered from 0)");
       const double scale = m.number(t, "scale", command_scale);
       by_segment[static_cast<int>(seg)] = {m.column(t, "theta1", header, has_header, scale, 0),
                                            m.column(t, "theta2", header, has_header, scale, 0)};
     }
-    for (int s = 1; s <= n_seg; ++s) {
+    for (int s = 0; s < n_seg; ++s) {
       auto it = by_segment.find(s);
       if (it == by_segment.end())
         m.fail(command, "command: no [[command.segment]] for segment " + std::to_string(s));
@@ -653,10 +664,12 @@ std::string formatDataset(const Dataset& data) {
   auto per_tendon = [&](const char* prefix) {
     for (int s = 0; s < n_seg; ++s)
       for (int k = 0; k < data.tendon_counts[static_cast<size_t>(s)]; ++k)
-        out << "," << prefix << s + 1 << "_" << k + 1;
+        out << "," << tendonColumnName(prefix, s, k);
   };
   if (data.kind == CommandKind::kPose) {
-    for (int s = 0; s < n_seg; ++s) out << ",theta1_deg_" << s + 1 << ",theta2_deg_" << s + 1;
+    for (int s = 0; s < n_seg; ++s)
+      out << "," << segmentColumnName("theta1_deg_", s) << ","
+          << segmentColumnName("theta2_deg_", s);
   } else {
     per_tendon(data.kind == CommandKind::kServoAngle ? "servo_deg_" : "pull_mm_");
   }

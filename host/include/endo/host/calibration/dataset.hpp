@@ -48,6 +48,15 @@ enum class Split { kTrain, kValidation, kTest };
 /// "train", "val", "test".
 const char* splitName(Split split);
 
+/// Dataset column of a per-tendon quantity: `tendonColumnName("pull_mm_", 1, 3)` is
+/// "pull_mm_1_3". Segments (0 = nearest the base) and tendons (in the robot file's order)
+/// count from 0, as everywhere in the toolkit's text, JSON and CSV.
+std::string tendonColumnName(const std::string& prefix, int segment, int tendon);
+
+/// Dataset column of a per-segment quantity: `segmentColumnName("theta1_deg_", 0)` is
+/// "theta1_deg_0" (0-based segment).
+std::string segmentColumnName(const std::string& prefix, int segment);
+
 /// One sample: what was commanded and where the tip was measured.
 struct Sample {
   double time_s = 0;  ///< time stamp (row index when the dataset has no time column)
