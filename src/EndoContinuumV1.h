@@ -1,9 +1,9 @@
 /**
  * @file EndoContinuumV1.h
- * @brief The v1.0 library's `Continuum` class, so an old sketch compiles by changing only its
- * include (`#include <Continuum.h>` becomes `#include <EndoContinuumV1.h>`; the Adafruit
- * include may stay if that library is installed, or be removed) and gives the same servo
- * angles and pulses for the same calls.
+ * @brief The v1.0 library's `Continuum` class: an old sketch compiles with no change at all
+ * (v1.0's header was `Endo-Continuum-Robot.h`, which this library also offers; its examples'
+ * `<Continuum.h>` never existed: use either real name) and writes the same PCA9685 registers
+ * for the same calls.
  *
  * Behaviour kept from v1.0, as facts of its arithmetic:
  * - angles are 16 doubles (4 per section), section and card counted as in v1.0 (section from 1,
@@ -14,7 +14,14 @@
  *   cardTuner times that;
  * - pulseLength(angle) = constrain(map(long(angle), 0, 180, SERVOMIN, SERVOMAX), SERVOMIN,
  *   SERVOMAX) ticks, defaults 120 and 500 at 50 Hz with the oscillator taken as 27 MHz;
- * - startPull writes every servo; setAngles and singleServoAdjust call it.
+ * - startPull writes every servo, one `setPWM(i, 0, ticks)` transaction per channel with the
+ *   value as it is (0: ON = OFF = 0; above 4095: the full-off bit set); setAngles and
+ *   singleServoAdjust call it;
+ * - pwmSetup is Adafruit's begin(), setOscillatorFrequency(27 MHz) and setPWMFreq(50), register
+ *   for register: MODE1 0x80, 0x10, PRESCALE 0x05, MODE1 0x00, 0xA0, 0x30, PRESCALE 0x83,
+ *   MODE1 0x20, 0xA0 (it reads back 0x20: auto-increment, All-Call off). It leaves the channel
+ *   registers alone and Wire at its default 100 kHz, without a timeout;
+ * - `Continuum robo = 5;` compiles (the one-argument constructor is not explicit).
  *
  * Differences, on purpose:
  * - easyPull with a direction that is not a multiple of 90 deg: v1.0 used an unstable
@@ -26,7 +33,10 @@
  *   stalled the control loop. Print from the sketch if you want the angles.
  * - a card outside 0..3 (e.g. easyPull at 360 deg) wraps to 0..3 instead of writing past the
  *   array; sections is limited to 1..4.
- * - the PCA9685 driver is this library's own (no Adafruit dependency).
+ * - the PCA9685 driver is this library's own (no Adafruit dependency), so this header does not
+ *   include `Adafruit_PWMServoDriver.h` as v1.0's did: a sketch that used Adafruit's class
+ *   itself must include it itself (and have that library installed). The raw registers are
+ *   reachable through pwm() (endo::Pca9685::writeRegister and friends).
  */
 #ifndef ENDO_CONTINUUM_V1_H
 #define ENDO_CONTINUUM_V1_H
@@ -38,12 +48,12 @@
 /// The v1.0 robot class.
 class Continuum {
  public:
-  /// 3 sections, every servo angle set to startAngle.
-  explicit Continuum(int startAngle);
+  /// 3 sections, every servo angle set to startAngle (not explicit, as in v1.0).
+  Continuum(int startAngle);  // NOLINT: v1.0 allowed `Continuum robo = 5;`
   /// sections (1..4) sections, every servo angle set to startAngle.
   Continuum(int startAngle, int sections);
 
-  /// Starts the PCA9685 (27 MHz oscillator as v1.0 set it, 50 Hz frames).
+  /// Starts the PCA9685 as v1.0 did (27 MHz oscillator assumed, 50 Hz frames; see above).
   void pwmSetup();
   /// Pulse bounds in PCA9685 ticks for angles 0 and 180.
   void setPWMBounds(int SERVOMIN, int SERVOMAX);

@@ -1,8 +1,9 @@
 // V1Compatibility: a sketch written for the v1.0 library, unchanged but for its include.
 //
-// v1.0 sketches began with `#include <Continuum.h>` and the Adafruit driver; with this library
-// they include <EndoContinuumV1.h> instead and keep every call. The servo angles and pulses
-// are the same (see EndoContinuumV1.h for the few documented differences, e.g. no printing).
+// v1.0 sketches include <Endo-Continuum-Robot.h>, v1.0's header, which this library also
+// offers, so they compile unchanged; <EndoContinuumV1.h> is the same class. The PCA9685
+// registers written are v1.0's (see EndoContinuumV1.h for the few documented differences, e.g.
+// no printing).
 // This one walks through the paper's configurations with pullIncrement, as v1.0's
 // Configurations example did, but with millis() instead of delay() between them.
 #include <EndoContinuumV1.h>

@@ -70,14 +70,15 @@ TEST_F(V1Test, PulseLengthIsArduinoMapOfTheTruncatedAngle) {
   EXPECT_EQ(robo.pulseLength(60), 300);  // 60 * 450 / 180 + 150
 }
 
-TEST_F(V1Test, StartPullWritesEveryServoInBursts) {
+TEST_F(V1Test, StartPullWritesEveryServoAsV1Did) {
   double x[12] = {0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 180};
   Wire.reset();
   robo.setAngles(x);
   for (int ch = 0; ch < 12; ++ch) EXPECT_EQ(chip.ticks(ch), robo.pulseLength(x[ch])) << ch;
   EXPECT_EQ(chip.ticks(12), -1) << "channel 12 untouched (off)";
-  ASSERT_EQ(Wire.log.size(), 2u) << "12 channels = bursts of 7 and 5";
-  EXPECT_EQ(Wire.log[0].data.size(), 29u);
+  // v1.0's setPWM(i, 0, ticks): one transaction per channel, register address and 4 bytes.
+  ASSERT_EQ(Wire.log.size(), 12u) << "one transaction per servo";
+  EXPECT_EQ(Wire.log[0].data.size(), 5u);
   EXPECT_FALSE(Wire.overflowed);
   robo.singleServoAdjust(2, 33, 3);
   EXPECT_EQ(chip.ticks(7), robo.pulseLength(33));

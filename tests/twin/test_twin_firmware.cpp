@@ -682,3 +682,133 @@ TEST(FirmwareV1, CompatibilitySketchProducesV1ServoPulses) {
   expectChannels("configuration 4");
   ASSERT_GT(v1.angle[1], 180);  // this step saturates: the band limit is part of the check
 }
+
+// ---- v1.0 register for register (twin/test_sketches/v1_register_replay.ino) ---------------
+
+namespace {
+
+/// A register's byte as the chip keeps it (ON_H/OFF_H bits 7:5 are reserved and read 0).
+uint8_t chipByte(const RegisterWrite& w) {
+  const bool led_high = w.reg >= 0x06 && w.reg <= 0x45 && ((w.reg - 0x06) & 1) != 0;
+  return led_high ? static_cast<uint8_t>(w.value & 0x1F) : w.value;
+}
+
+/// v1.0's startPull(): setPWM(i, 0, ticks) for every servo, the 16-bit value as it is.
+std::vector<RegisterWrite> v1StartPullWrites(const V1Arithmetic& v1, long lo, long hi) {
+  std::vector<RegisterWrite> out;
+  for (int ch = 0; ch < 12; ++ch) {
+    const long x = static_cast<long>(v1.angle[ch]);  // map() takes longs: truncation
+    const long t = std::min(hi, std::max(lo, (x - 0) * (hi - lo) / (180 - 0) + lo));
+    const auto off = static_cast<uint16_t>(t);
+    const uint8_t reg = static_cast<uint8_t>(0x06 + 4 * ch);
+    out.push_back({0, reg, 0});
+    out.push_back({0, static_cast<uint8_t>(reg + 1), 0});
+    out.push_back({0, static_cast<uint8_t>(reg + 2), static_cast<uint8_t>(off & 0xFF)});
+    out.push_back({0, static_cast<uint8_t>(reg + 3), static_cast<uint8_t>(off >> 8)});
+  }
+  return out;
+}
+
+/// v1.0's pwmSetup(): Adafruit's begin() (reset, 1 kHz at 25 MHz) then setPWMFreq(50) at the
+/// 27 MHz v1.0 assumed; MODE1 reads 0x00 after the reset and 0x20 after the first restart.
+const std::vector<RegisterWrite> kV1PwmSetupWrites = {
+    {0, 0x00, 0x80}, {0, 0x00, 0x10}, {0, 0xFE, 0x05}, {0, 0x00, 0x00}, {0, 0x00, 0xA0},
+    {0, 0x00, 0x30}, {0, 0xFE, 0x83}, {0, 0x00, 0x20}, {0, 0x00, 0xA0},
+};
+
+}  // namespace
+
+TEST(FirmwareV1, RegistersAfterEveryCallAreV1s) {
+  const std::string elf =
+      std::string(ENDO_TWIN_SKETCH_DIR) + "/v1_register_replay/v1_register_replay.elf";
+  if (!exists(elf)) GTEST_SKIP() << "v1_register_replay sketch not built in this tree";
+  TwinOptions o;
+  o.firmware_elf = elf;
+  Twin twin(o);
+  std::string out;
+  uint64_t mark = 0;
+  std::array<uint8_t, 256> before{};
+  auto snapshot = [&]() {
+    for (int r = 0; r < 256; ++r)
+      before[static_cast<size_t>(r)] = twin.pca().reg(static_cast<uint8_t>(r));
+  };
+  // Runs the sketch to its next "step NAME" line; returns what it printed before it.
+  auto runToStep = [&](const std::string& name) {
+    const std::string needle = "step " + name + "\r\n";
+    for (int i = 0; i < 3000 && out.find(needle) == std::string::npos; ++i) {
+      twin.runFor_us(1000);
+      out += twin.takeUartOutput();
+    }
+    const size_t at = out.find(needle);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "the sketch never reached step " << name << "; it printed: " << out;
+      return std::string();
+    }
+    std::string printed = out.substr(0, at);
+    out.erase(0, at + needle.size());
+    return printed;
+  };
+  // Checks that the writes since the last step are exactly `expected`, that every register
+  // they touched holds the written byte, and that no other register changed.
+  auto expectWrites = [&](const std::string& step, const std::vector<RegisterWrite>& expected) {
+    const std::vector<RegisterWrite> got = twin.pca().writesSince(mark);
+    EXPECT_EQ(got.size(), expected.size()) << step;
+    for (size_t i = 0; i < std::min(got.size(), expected.size()); ++i) {
+      EXPECT_EQ(int(got[i].reg), int(expected[i].reg)) << step << ": write " << i;
+      EXPECT_EQ(int(got[i].value), int(expected[i].value))
+          << step << ": write " << i << " to register " << int(got[i].reg);
+    }
+    std::array<uint8_t, 256> want = before;
+    for (const RegisterWrite& w : expected) want[w.reg] = chipByte(w);
+    want[0x00] &= static_cast<uint8_t>(~0x80);  // MODE1.RESTART reads 0 once the PWM restarted
+    for (int r = 0; r < 0xFA; ++r) {  // ALL_LED (0xFA-0xFD) always reads 0; PRESCALE below
+      EXPECT_EQ(int(twin.pca().reg(static_cast<uint8_t>(r))), int(want[static_cast<size_t>(r)]))
+          << step << ": register 0x" << std::hex << r;
+    }
+    EXPECT_EQ(int(twin.pca().reg(0xFE)), int(want[0xFE])) << step << ": PRESCALE";
+    mark = twin.pca().writeCount();
+    snapshot();
+    twin.writeUart("g");  // on to the next call
+  };
+
+  runToStep("boot");
+  EXPECT_EQ(twin.pca().writeCount(), 0u) << "nothing may touch the board before pwmSetup()";
+  snapshot();
+  expectWrites("boot", {});
+
+  const std::string printed = runToStep("pwmSetup");
+  EXPECT_NE(printed.find("twbr 72"), std::string::npos)
+      << "Wire must stay at its default 100 kHz, as v1.0 left it: " << printed;
+  expectWrites("pwmSetup", kV1PwmSetupWrites);
+  EXPECT_EQ(int(twin.pca().reg(0x00)), 0x20) << "MODE1: auto-increment, All-Call off";
+
+  V1Arithmetic v1;
+  runToStep("setAngles");
+  expectWrites("setAngles", v1StartPullWrites(v1, 120, 500));
+
+  v1.pullIncrement(3, 90, 1);
+  v1.pullIncrement(1, 120, 3);
+  runToStep("pullIncrement");
+  expectWrites("pullIncrement", v1StartPullWrites(v1, 120, 500));
+
+  v1.angle[4 * 1 + 2] = 33.9;
+  runToStep("singleServoAdjust");
+  expectWrites("singleServoAdjust", v1StartPullWrites(v1, 120, 500));
+
+  v1.pullIncrement(1, 30, 2);  // easyPull at 180 deg is card 2
+  runToStep("easyPull");
+  expectWrites("easyPull", v1StartPullWrites(v1, 120, 500));
+
+  const double edges[12] = {0, 180, 90, 200, -10, 45, 179.9, 0.5, 1, 120, 60, 30};
+  for (int i = 0; i < 12; ++i) v1.angle[i] = edges[i];
+  runToStep("edges");
+  const std::vector<RegisterWrite> edge_writes = v1StartPullWrites(v1, 0, 4200);
+  expectWrites("edges", edge_writes);
+  // 0 ticks: ON = OFF = 0 (no pulse); 4200: OFF_H's full-off bit (0x1068).
+  EXPECT_EQ(int(twin.pca().reg(0x06 + 4 * 0 + 3)), 0x00);
+  EXPECT_EQ(int(twin.pca().reg(0x06 + 4 * 1 + 2)), 0x68);
+  EXPECT_EQ(int(twin.pca().reg(0x06 + 4 * 1 + 3)), 0x10);
+
+  runToStep("pwmSetup again");
+  expectWrites("pwmSetup again", kV1PwmSetupWrites);  // the channels keep their pulses
+}

@@ -7,6 +7,13 @@ using namespace pca9685;
 
 Pca9685::Pca9685(const Pca9685Params& params) : params_(params) { powerOnReset(); }
 
+std::vector<RegisterWrite> Pca9685::writesSince(uint64_t first) const {
+  std::vector<RegisterWrite> out;
+  for (const RegisterWrite& w : write_log_)
+    if (w.index >= first) out.push_back(w);
+  return out;
+}
+
 void Pca9685::powerOnReset() {
   regs_.fill(0);
   regs_[kMode1] = kSleep | kAllCall;  // 0x11: asleep, answering LED All Call
@@ -81,6 +88,8 @@ bool Pca9685::onWrite(uint8_t data, uint64_t now_ns) {
       mode_ = Mode::kWriteData;
       return true;
     case Mode::kWriteData:
+      write_log_.push_back({write_count_++, pointer_, data});
+      if (write_log_.size() > kWriteLogSize) write_log_.pop_front();
       writeRegister(pointer_, data, now_ns);
       advancePointer();
       if (regs_[kMode2] & kOutputChangeOnAck) {

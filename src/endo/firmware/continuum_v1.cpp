@@ -19,7 +19,43 @@ Continuum::Continuum(int startAngle, int sections)
   for (int i = 0; i < 16; ++i) angles_[i] = i < 4 * sections_ ? startAngle : 0;
 }
 
-void Continuum::pwmSetup() { pwm_.begin(kV1Oscillator_hz, 50.0f); }
+namespace {
+
+// Adafruit_PWMServoDriver::setPWMFreq() as v1.0 ran it, register for register: the prescale
+// from float arithmetic rounded half up, then sleep, PRESCALE, the old MODE1, 5 ms, and the old
+// MODE1 with RESTART and auto-increment.
+void v1SetPwmFrequency(endo::Pca9685& pwm, float oscillator_hz, float frame_hz) {
+  float prescale_value = ((oscillator_hz / (frame_hz * 4096.0f)) + 0.5f) - 1.0f;
+  if (prescale_value < 3) prescale_value = 3;
+  if (prescale_value > 255) prescale_value = 255;
+  const uint8_t prescale = static_cast<uint8_t>(prescale_value);
+  uint8_t old_mode = 0;
+  pwm.readRegister(endo::Pca9685::kRegMode1, old_mode);
+  const uint8_t sleeping =
+      static_cast<uint8_t>((old_mode & ~endo::Pca9685::kMode1Restart) | endo::Pca9685::kMode1Sleep);
+  pwm.writeRegister(endo::Pca9685::kRegMode1, sleeping);
+  pwm.writeRegister(endo::Pca9685::kRegPrescale, prescale);
+  pwm.writeRegister(endo::Pca9685::kRegMode1, old_mode);
+  delay(5);
+  pwm.writeRegister(endo::Pca9685::kRegMode1,
+                    static_cast<uint8_t>(old_mode | endo::Pca9685::kMode1Restart |
+                                         endo::Pca9685::kMode1AutoIncrement));
+}
+
+}  // namespace
+
+void Continuum::pwmSetup() {
+  // v1.0: pwm.begin(); pwm.setOscillatorFrequency(27000000); pwm.setPWMFreq(50). Wire keeps
+  // its default clock (100 kHz) and no timeout, MODE1 ends 0x20 (All-Call off), and the
+  // channels' registers are left alone, so a second pwmSetup() or an Arduino reset with the
+  // board powered keeps the servos where they were.
+  Wire.begin();
+  pwm_.writeRegister(endo::Pca9685::kRegMode1, endo::Pca9685::kMode1Restart);  // reset()
+  delay(10);
+  v1SetPwmFrequency(pwm_, 25000000.0f, 1000.0f);  // begin(): 1 kHz at the nominal oscillator
+  pwm_.setOscillatorFrequency(kV1Oscillator_hz);
+  v1SetPwmFrequency(pwm_, static_cast<float>(kV1Oscillator_hz), 50.0f);
+}
 
 void Continuum::setPWMBounds(int SERVOMIN, int SERVOMAX) {
   servo_min_ = SERVOMIN;
@@ -37,10 +73,15 @@ double Continuum::pulseLength(double angle) {
 }
 
 void Continuum::startPull() {
-  uint16_t ticks[16];
+  // v1.0's pwm.setPWM(i, 0, pulseLength(angle)): one transaction per channel, the 16-bit value
+  // written as it is: 0 gives ON = OFF = 0 (no pulse), above 4095 the full-off bit is set.
   const uint8_t n = static_cast<uint8_t>(4 * sections_);
-  for (uint8_t i = 0; i < n; ++i) ticks[i] = static_cast<uint16_t>(pulseLength(angles_[i]));
-  pwm_.writeTicks(0, ticks, n);  // two bursts for 12 servos, no printing
+  for (uint8_t i = 0; i < n; ++i) {
+    const uint16_t off = static_cast<uint16_t>(static_cast<long>(pulseLength(angles_[i])));
+    const uint8_t bytes[4] = {0, 0, static_cast<uint8_t>(off & 0xFF),
+                              static_cast<uint8_t>(off >> 8)};
+    pwm_.writeRegisters(static_cast<uint8_t>(endo::Pca9685::kRegLed0OnL + 4 * i), bytes, 4);
+  }
 }
 
 void Continuum::pullIncrement(int section, double incrementAngle, int card) {

@@ -48,6 +48,14 @@ bool Pca9685::writeRegister(uint8_t reg, uint8_t value) {
   return finish();
 }
 
+bool Pca9685::writeRegisters(uint8_t first_reg, const uint8_t* data, uint8_t count) {
+  if (count > 31) return false;
+  wire_.beginTransmission(address_);
+  wire_.write(first_reg);
+  for (uint8_t i = 0; i < count; ++i) wire_.write(data[i]);
+  return finish();
+}
+
 bool Pca9685::readRegister(uint8_t reg, uint8_t& value) {
   wire_.beginTransmission(address_);
   wire_.write(reg);

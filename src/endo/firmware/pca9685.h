@@ -110,6 +110,13 @@ class Pca9685 : public ServoBus {
   /// Writes one register.
   bool writeRegister(uint8_t reg, uint8_t value);
 
+  /**
+   * Writes count bytes to consecutive registers from first_reg in one transaction (the chip
+   * must have auto-increment on, MODE1 bit 5), exactly as given: no clamping or masking.
+   * @param count at most 31 (Wire's 32-byte buffer holds the register address too)
+   */
+  bool writeRegisters(uint8_t first_reg, const uint8_t* data, uint8_t count);
+
   /// Wire's status code of the last failed transfer (2: address NACK, 3: data NACK, 5: timeout;
   /// simavr answers a missing device with 3).
   uint8_t lastError() const { return last_error_; }

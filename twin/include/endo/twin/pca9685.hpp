@@ -25,6 +25,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
+#include <vector>
 
 namespace endo::twin {
 
@@ -89,6 +91,14 @@ struct Pca9685Counters {
   uint32_t test_mode_writes = 0;         ///< writes to the reserved TestMode register
 };
 
+/// One register write as the chip received it (the byte on the bus, before reserved bits
+/// are masked), numbered from the model's creation.
+struct RegisterWrite {
+  uint64_t index = 0;  ///< 0 for the model's first write
+  uint8_t reg = 0;
+  uint8_t value = 0;
+};
+
 /// The modelled chip. Not thread-safe; one instance per simulated board.
 class Pca9685 {
  public:
@@ -135,6 +145,14 @@ class Pca9685 {
   const Pca9685Params& params() const { return params_; }
   /// True while a transaction addressed to this chip is open (between address and STOP).
   bool addressed() const { return mode_ != Mode::kIdle; }
+  /// Register writes received since the model was created (invalid addresses included).
+  uint64_t writeCount() const { return write_count_; }
+  /**
+   * The register writes from index first on, oldest first: the last kWriteLogSize writes are
+   * kept, so a test can replay what a sketch wrote between two points of its run.
+   */
+  std::vector<RegisterWrite> writesSince(uint64_t first) const;
+  static constexpr size_t kWriteLogSize = 4096;
 
  private:
   enum class Mode { kIdle, kGeneralCall, kPointer, kWriteData, kRead };
@@ -159,6 +177,8 @@ class Pca9685 {
   bool restart_hold_ = false;  ///< woke with RESTART set: outputs off until restarted
   uint64_t wake_ns_ = 0;       ///< when SLEEP was last cleared
   Pca9685Counters counters_;
+  std::deque<RegisterWrite> write_log_;
+  uint64_t write_count_ = 0;
 };
 
 }  // namespace endo::twin
