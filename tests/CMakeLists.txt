@@ -30,6 +30,12 @@ gtest_discover_tests(test_ik_slow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TI
 find_package(nlohmann_json 3 REQUIRED)
 # test_device_workspace drives the host's device workspace against the twin: endo_host too.
 endo_test_folder(twin twin_core endo_host nlohmann_json::nlohmann_json)
+# The link's noise soak (100,000 lines through a noisy line, real time): by hand, label slow.
+if(TARGET test_twin)
+  add_test(NAME twin_noise_soak
+           COMMAND test_twin --gtest_filter=LinkNoiseSoak.* --gtest_also_run_disabled_tests)
+  set_tests_properties(twin_noise_soak PROPERTIES LABELS slow TIMEOUT 3600)
+endif()
 # Firmware sources on the host with fake Arduino headers (target defined in avr/), and the
 # firmware's AVR builds, sizes, boots and checks.
 add_subdirectory(avr)

@@ -37,16 +37,6 @@ int hexValue(char c) {
   return -1;
 }
 
-/// Reasons of the firmware's answers to lines it found damaged: nothing was executed and the
-/// line's number was not used (docs/protocol.md, "Checksums and sequence numbers").
-bool damagedReason(std::string_view reason) {
-  for (const char* r :
-       {"bad checksum", "input lost", "bad character", "line too long", "bad sequence number"}) {
-    if (reason == r) return true;
-  }
-  return false;
-}
-
 /// A reply's final line taken apart: checksum checked, "#SEQ" read, the rest as data.
 struct FinalLine {
   bool has_checksum = false;
@@ -337,6 +327,7 @@ size_t ProtocolClient::inflightBytes() const {
 }
 
 void ProtocolClient::sendPending(Pending p) {
+  p.generation = resyncs_;
   port_.writeLine(p.wire, options_.timeout_ms);
   last_line_ = p.wire;
   sent_.push_back(std::move(p));
@@ -391,32 +382,91 @@ Reply ProtocolClient::readOne() {
   }
 }
 
-// Checks a reply against the line it answers; false when the line must be sent again.
-bool ProtocolClient::settle(Pending& p, Reply& reply) {
+namespace {
+
+/// How far `tag` is behind `seq` in the protocol's 16-bit count (0: the same number).
+long behind(long seq, long tag) {
+  return ((seq - tag) % (kMaxSequence + 1) + (kMaxSequence + 1)) % (kMaxSequence + 1);
+}
+
+/// "sequence: expected #N": N, or -1 for any other text.
+long expectedSequence(std::string_view data) {
+  constexpr std::string_view kPrefix = "sequence: expected #";
+  if (data.substr(0, kPrefix.size()) != kPrefix) return -1;
+  const std::string digits(data.substr(kPrefix.size()));
+  char* end = nullptr;
+  const long n = std::strtol(digits.c_str(), &end, 10);
+  return end != digits.c_str() && *end == '\0' && n >= 0 && n <= kMaxSequence ? n : -1;
+}
+
+}  // namespace
+
+// What a reply means for the line at the front of the pipe. Unframed lines take the reply as
+// it is. Framed lines use the numbers (docs/protocol.md, "Checksums and sequence numbers"): a
+// line that was damaged, lost, or answered by a damaged reply is sent again with the same
+// number, and the firmware's count makes that safe: a line it had already executed is refused
+// as out of sequence (`expected #SEQ+1`) and is then known to be done.
+ProtocolClient::Verdict ProtocolClient::settle(Pending& p, Reply& reply, std::string& why) {
   const FinalLine f = dissect(reply.final_line, reply.ok);
   reply.data = f.data;
+  if (p.seq < 0) {
+    if (f.has_checksum && !f.checksum_ok) {
+      throw DeviceError(cat("answer `", reply.final_line, "` to `", p.wire,
+                            "` has a bad checksum (corrupted line)"));
+    }
+    return Verdict::kDone;
+  }
   if (f.has_checksum && !f.checksum_ok) {
-    throw DeviceError(cat("answer `", reply.final_line, "` to `", p.wire,
-                          "` has a bad checksum (corrupted line)"));
+    why = cat("answer `", reply.final_line, "` has a bad checksum (corrupted line)");
+    return Verdict::kResend;
   }
-  if (p.seq < 0) return true;
-  if (!reply.ok && f.tag < 0 && damagedReason(f.data) && p.resends < options_.resends) {
-    ++p.resends;  // not executed, number not used: the same line again
-    ++stats_.resends;
-    return false;
+  if (!f.has_checksum || (f.tag < 0 && reply.ok)) {
+    why = cat("answer `", reply.final_line, "` has no ", f.has_checksum ? "#SEQ" : "checksum");
+    return Verdict::kResend;
   }
-  if (reply.ok && !f.has_checksum) {
-    throw DeviceError(cat("answer `", reply.final_line, "` to `", p.wire, "` has no checksum"));
+  if (f.tag < 0) {
+    // Untagged: the firmware found a line damaged (bad checksum, input lost, ...), p or a
+    // fragment of it split off by a corrupted terminator, or got a fragment without a number.
+    why = cat("the firmware found `", p.wire, "` damaged: ", f.data);
+    return Verdict::kResend;
   }
-  if (f.tag >= 0 && f.tag != p.seq) {
-    throw DeviceError(cat("answer `", reply.final_line, "` to `", p.wire, "` does not carry #",
-                          std::to_string(p.seq), " (a line was lost or answered twice)"));
+  const long expected = reply.ok ? -1 : expectedSequence(f.data);
+  if (f.tag == p.seq) {
+    const long ahead = expected < 0 ? 0 : behind(expected, p.seq);
+    if (ahead > 0 && ahead < (kMaxSequence + 1) / 2) {
+      // Sent again, but the firmware had executed it (and maybe the lines after it): its
+      // answer was lost on the way.
+      reply.ok = true;
+      reply.answer_lost = true;
+      reply.data.clear();
+      ++stats_.answers_lost;
+    }
+    return Verdict::kDone;
   }
-  if (reply.ok && f.tag < 0) {
-    throw DeviceError(cat("answer `", reply.final_line, "` to `", p.wire, "` does not carry #",
-                          std::to_string(p.seq)));
+  const long lag = behind(p.seq, f.tag);
+  if (lag > 0 && lag < (kMaxSequence + 1) / 2) return Verdict::kStale;  // an earlier line's
+  // A later line's answer. "expected #p.seq" means the firmware never got p: lost on the way.
+  for (const Pending& later : sent_) {
+    if (later.seq == f.tag && later.generation == resyncs_) {
+      why = expected == p.seq
+                ? cat("`", p.wire, "` was lost on the way")
+                : cat("answer `", reply.final_line, "` came before the answer to `", p.wire, "`");
+      return Verdict::kResend;
+    }
   }
-  return true;
+  return Verdict::kStale;  // refused before the last resend: nothing was executed
+}
+
+void ProtocolClient::resync() {
+  ++resyncs_;
+  // Every answer still on its way is to a line sent before this point: the firmware refused
+  // those after the damaged one (out of sequence) and executed none of them. Let them drain,
+  // then send every unanswered line again, in order, with its own number.
+  while (std::optional<std::string> line = port_.readLine(options_.quiet_ms)) {
+    if (classifyReplyLine(*line) == ReplyLineKind::kNotice) notices_.push_back(std::move(*line));
+  }
+  for (auto it = sent_.rbegin(); it != sent_.rend(); ++it) waiting_.push_front(std::move(*it));
+  sent_.clear();
 }
 
 Reply ProtocolClient::nextReply() {
@@ -433,42 +483,46 @@ Reply ProtocolClient::readNext() {
     throw DeviceError("a reply awaited without a line submitted");
   }
   for (;;) {
-    if (sent_.empty()) {  // only when a resend emptied the pipe
+    if (sent_.empty()) {  // only after a resync emptied the pipe
       Pending next = std::move(waiting_.front());
       waiting_.pop_front();
       sendPending(std::move(next));
     }
-    Reply reply = readOne();
-    reply.notices.insert(reply.notices.begin(), notices_.begin(), notices_.end());
-    notices_.clear();
-    Pending p = std::move(sent_.front());
-    sent_.pop_front();
-    if (!settle(p, reply)) {
-      // Go back: every line sent after the damaged one is refused with a sequence error by
-      // the firmware (its number is still expected), so all of them go again, in order.
-      notices_ = reply.notices;
-      std::deque<Pending> redo;
-      redo.push_back(std::move(p));
-      while (!sent_.empty()) {
-        try {
-          Reply later = readOne();
-          notices_.insert(notices_.end(), later.notices.begin(), later.notices.end());
-        } catch (const SerialError& e) {
-          // A terminator lost with the bytes merged two lines into one answer: no answer
-          // comes for the rest, and none of them was executed either.
-          if (e.kind() != SerialError::Kind::kTimeout && e.kind() != SerialError::Kind::kSilent) {
-            throw;
-          }
-          for (Pending& rest : sent_) redo.push_back(std::move(rest));
-          sent_.clear();
-          break;
-        }
-        redo.push_back(std::move(sent_.front()));
-        sent_.pop_front();
-      }
-      for (auto it = redo.rbegin(); it != redo.rend(); ++it) waiting_.push_front(std::move(*it));
+    Reply reply;
+    try {
+      reply = readOne();
+    } catch (const SerialError& e) {
+      Pending& p = sent_.front();
+      const bool silence =
+          e.kind() == SerialError::Kind::kTimeout || e.kind() == SerialError::Kind::kSilent;
+      // Framed lines: the line or its answer may have been lost; one more try says which.
+      if (!silence || p.seq < 0 || p.timeouts >= 1) throw;
+      ++p.timeouts;
+      ++stats_.resends;
+      resync();
       continue;
     }
+    reply.notices.insert(reply.notices.begin(), notices_.begin(), notices_.end());
+    notices_.clear();
+    std::string why;
+    const Verdict verdict = settle(sent_.front(), reply, why);
+    if (verdict == Verdict::kStale) {
+      notices_ = std::move(reply.notices);
+      ++stats_.stale_answers;
+      continue;
+    }
+    if (verdict == Verdict::kResend) {
+      Pending& p = sent_.front();
+      if (p.resends >= options_.resends) {
+        throw DeviceError(cat(why, " (sent ", std::to_string(p.resends + 1), " times)"));
+      }
+      ++p.resends;
+      ++stats_.resends;
+      notices_ = std::move(reply.notices);
+      resync();
+      continue;
+    }
+    sent_.pop_front();
     ++stats_.lines;
     fill();  // refill the pipe within the budget before handing the reply back
     return reply;

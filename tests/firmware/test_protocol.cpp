@@ -159,7 +159,7 @@ TEST_F(ProtocolTest, ChecksumsAndSequenceNumbers) {
 TEST_F(ProtocolTest, StrictModeRequiresChecksumAndSequence) {
   EXPECT_EQ(send("strict on"), "ok\r\n");
   EXPECT_EQ(send("speed 30"), "error: strict: checksum and sequence required\r\n");
-  EXPECT_EQ(send("#0 speed 30"), "error: #0 strict: checksum and sequence required\r\n");
+  EXPECT_EQ(send("#0 speed 30"), "error: strict: checksum and sequence required\r\n");
   EXPECT_EQ(send(checksummed("#0 speed 30")), checksummed("ok #0") + "\r\n");
   EXPECT_EQ(send("strict off"), "ok\r\n");
   EXPECT_EQ(controller.maxSpeed(), 30.0f);
@@ -310,12 +310,12 @@ TEST_F(ProtocolTest, EveryIntactNumberedLineUsesUpItsNumber) {
     ++seq;
   }
   EXPECT_EQ(send("#" + std::to_string(seq) + " speed"), "ok #" + std::to_string(seq) + " 60.0\r\n");
-  // Strict mode: a numbered line without its checksum is refused and uses up its number.
+  // Strict mode: a numbered line without its checksum may be a fragment of a damaged line, so
+  // it is refused as damaged: its number is not used up and the answer does not repeat it.
   EXPECT_EQ(send("strict on"), "ok\r\n");
   ++seq;
   const std::string n = "#" + std::to_string(seq);
-  EXPECT_EQ(send(n + " speed"), "error: " + n + " strict: checksum and sequence required\r\n");
-  ++seq;
+  EXPECT_EQ(send(n + " speed"), "error: strict: checksum and sequence required\r\n");
   const std::string next = "#" + std::to_string(seq) + " speed";
   EXPECT_EQ(send(checksummed(next)), checksummed("ok #" + std::to_string(seq) + " 60.0") + "\r\n");
   // Damaged lines do not: a bad checksum, a bad character, an overlong line.

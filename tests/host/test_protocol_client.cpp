@@ -46,6 +46,8 @@ class FakeDevice {
   void damage(int n) { damaged_ = n; }
   /// The n-th line's answer gets a wrong checksum.
   void corruptReply(int n) { corrupt_ = n; }
+  /// The n-th line received is swallowed: never executed, never answered (lost on the wire).
+  void drop(int n) { dropped_ = n; }
   size_t maxUnanswered() const { return max_unanswered_; }
   int received() const { return received_; }
 
@@ -68,8 +70,12 @@ class FakeDevice {
         const std::string line = in.substr(0, nl);
         in.erase(0, nl + 1);
         if (delay_ms_) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
-        const std::string reply = answer(line, received_++) + "\r\n";
         unanswered -= line.size() + 1;
+        if (received_ == dropped_) {
+          ++received_;
+          continue;
+        }
+        const std::string reply = answer(line, received_++) + "\r\n";
         (void)!write(master_, reply.data(), reply.size());
       }
     }
@@ -127,7 +133,7 @@ class FakeDevice {
   int delay_ms_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
-  std::atomic<int> damaged_{-1}, corrupt_{-1}, received_{0};
+  std::atomic<int> damaged_{-1}, corrupt_{-1}, dropped_{-1}, received_{0};
   std::atomic<size_t> max_unanswered_{0};
   bool started_ = false, strict_ = false;
   long expected_ = 0;
@@ -180,7 +186,7 @@ TEST(ProtocolClient, StrictFramesChecksAndResendsADamagedLine) {
   EXPECT_THROW(client.call("fly"), DeviceError);
 }
 
-TEST(ProtocolClient, ErrorRepliesAndCorruptedRepliesAreDeviceErrors) {
+TEST(ProtocolClient, ErrorRepliesAreDeviceErrorsAndDamagedAnswersRecover) {
   FakeDevice device(62);
   SerialPort port = SerialPort::open(device.path());
   ClientOptions o;
@@ -191,9 +197,48 @@ TEST(ProtocolClient, ErrorRepliesAndCorruptedRepliesAreDeviceErrors) {
   EXPECT_EQ(r.final_line, endo::host::withChecksum("error: #2 unknown command"));
   EXPECT_EQ(r.errorReason(), "unknown command");
   EXPECT_THROW(client.call("fly"), DeviceError);
+  // The answer to an executed line arrives damaged: the line goes again, the device refuses it
+  // as already done (out of sequence), and the reply says its data was lost.
   device.corruptReply(device.received());
-  EXPECT_THROW(client.request("servo 1"), DeviceError);
+  const Reply lost = client.request("servo 1");
+  EXPECT_TRUE(lost.ok);
+  EXPECT_TRUE(lost.answer_lost);
+  EXPECT_EQ(client.stats().answers_lost, 1);
+  EXPECT_EQ(client.request("servo 2").data, "echo servo 2") << "the count goes on in step";
   EXPECT_EQ(endo::host::exitCodeFor(DeviceError("x")), 1);
+}
+
+TEST(ProtocolClient, ALostLineIsSentAgainAndEveryAnswerStaysInOrder) {
+  FakeDevice device(62);
+  SerialPort port = SerialPort::open(device.path());
+  ClientOptions o;
+  o.strict = true;
+  ProtocolClient client(port, o);
+  (void)client.capabilities();         // strict, strict on, version: 3 lines
+  device.drop(device.received() + 2);  // the third of the lines below never arrives
+  std::vector<std::string> lines;
+  for (int i = 0; i < 8; ++i) lines.push_back("servo " + std::to_string(i));
+  const std::vector<Reply> replies = client.requestAll(lines);
+  ASSERT_EQ(replies.size(), lines.size());
+  for (size_t i = 0; i < lines.size(); ++i) {
+    EXPECT_TRUE(replies[i].ok) << i;
+    EXPECT_FALSE(replies[i].answer_lost) << i;
+    EXPECT_EQ(replies[i].data, "echo " + lines[i]) << i;
+  }
+  EXPECT_GE(client.stats().resends, 1);
+}
+
+TEST(ProtocolClient, AnswersThatNeverComeGiveUpAfterOneMoreTry) {
+  FakeDevice device(62);
+  SerialPort port = SerialPort::open(device.path());
+  ClientOptions o;
+  o.strict = true;
+  o.timeout_ms = 200;
+  ProtocolClient client(port, o);
+  (void)client.capabilities();
+  device.drop(device.received());  // lost once: the second try is answered
+  EXPECT_EQ(client.request("servo 3").data, "echo servo 3");
+  EXPECT_EQ(client.stats().resends, 1);
 }
 
 TEST(ProtocolClient, ExitCodesOfPortFailures) {

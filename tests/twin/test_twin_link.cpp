@@ -256,8 +256,9 @@ TEST_F(Link, EveryRefusalOfAnIntactNumberedLineUsesUpItsNumber) {
     EXPECT_EQ(reply.find("sequence"), std::string::npos) << line << " -> " << reply;
   }
   EXPECT_EQ(command("strict on"), "ok");
-  const std::string n = "#" + std::to_string(seq++);
-  EXPECT_EQ(command(n + " speed"), "error: " + n + " strict: checksum and sequence required");
+  // Without its checksum a numbered line may be a fragment: refused as damaged, number kept.
+  const std::string n = "#" + std::to_string(seq);
+  EXPECT_EQ(command(n + " speed"), "error: strict: checksum and sequence required");
   const std::string next = "#" + std::to_string(seq);
   EXPECT_EQ(command(endo::host::withChecksum(next + " speed")),
             endo::host::withChecksum("ok " + next + " 60.0"));

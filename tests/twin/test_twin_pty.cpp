@@ -10,6 +10,7 @@
 #include "endo/host/protocol_client.hpp"
 #include "endo/twin/pty_bridge.hpp"
 #include "endo/twin/twin.hpp"
+#include "running_twin.hpp"
 
 using namespace endo::twin;
 using endo::host::SerialError;
@@ -17,60 +18,20 @@ using endo::host::SerialPort;
 
 namespace {
 
-// The twin in a thread, paced at most 4x faster than real time so the test's wall-clock
-// timeouts mean something; pausing stops the simulation (a silent board).
-class RunningTwin {
- public:
-  explicit RunningTwin(double pre_run_s = 0) {
-    TwinOptions o;
-    o.firmware_elf = std::string(ENDO_TWIN_SKETCH_DIR) + "/twin_probe/twin_probe.elf";
-    twin_ = std::make_unique<Twin>(o);
-    bridge_ = std::make_unique<PtyBridge>();
-    // Boot with nobody connected: the banner must wait in the bridge.
-    twin_->runFor_us(pre_run_s * 1e6);
-    bridge_->pump(*twin_);
-    thread_ = std::thread([this] {
-      const auto wall0 = std::chrono::steady_clock::now();
-      const double t0 = twin_->time_s();
-      while (!stop_) {
-        if (!paused_) {
-          twin_->runFor_us(1000);
-        }
-        bridge_->pump(*twin_);
-        std::this_thread::sleep_until(wall0 +
-                                      std::chrono::duration<double>((twin_->time_s() - t0) / 4.0));
-        if (paused_) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        }
-      }
-    });
-  }
-  ~RunningTwin() { stopAndClose(); }
-  void stopAndClose() {
-    stop_ = true;
-    if (thread_.joinable()) {
-      thread_.join();
-    }
-    bridge_.reset();  // closes the master: the client sees a hang-up
-  }
-  const std::string& path() const { return path_ = bridge_->path(); }
-  void pause(bool p) { paused_ = p; }
-  const Twin& twin() const { return *twin_; }
-  size_t held() const { return bridge_->heldBytes(); }
+using endo::twin::test::RunningTwin;
 
- private:
-  std::unique_ptr<Twin> twin_;
-  std::unique_ptr<PtyBridge> bridge_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
-  std::atomic<bool> paused_{false};
-  mutable std::string path_;
-};
+// The twin_probe sketch, paced at most 4x faster than real time.
+TwinOptions probeOptions() {
+  TwinOptions o;
+  o.firmware_elf = std::string(ENDO_TWIN_SKETCH_DIR) + "/twin_probe/twin_probe.elf";
+  return o;
+}
 
 }  // namespace
 
 TEST(TwinPty, BootOutputWaitsForTheClientAndCommandsRoundTrip) {
-  RunningTwin board(0.5);  // half a simulated second of boot before anyone connects
+  RunningTwin board(probeOptions(), 4,
+                    0.5);  // half a simulated second of boot before anyone connects
   EXPECT_GT(board.held(), 64u);
   SerialPort port = SerialPort::open(board.path());
   const std::vector<std::string> boot = port.waitForBoot(300, 3000);
@@ -89,7 +50,7 @@ TEST(TwinPty, BootOutputWaitsForTheClientAndCommandsRoundTrip) {
 }
 
 TEST(TwinPty, SilenceIsReportedAsSuch) {
-  RunningTwin board(0.5);
+  RunningTwin board(probeOptions(), 4, 0.5);
   SerialPort port = SerialPort::open(board.path());
   port.waitForBoot(300, 3000);
   board.pause(true);
@@ -103,7 +64,7 @@ TEST(TwinPty, SilenceIsReportedAsSuch) {
 }
 
 TEST(TwinPty, DisappearingDeviceIsADisconnect) {
-  RunningTwin board(0.5);
+  RunningTwin board(probeOptions(), 4, 0.5);
   SerialPort port = SerialPort::open(board.path());
   port.waitForBoot(300, 3000);
   board.stopAndClose();  // like pulling the USB cable: the device side is gone

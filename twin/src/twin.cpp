@@ -84,6 +84,7 @@ RobotConfig defaultTwinRobot() {
 }
 
 Twin::Twin(const TwinOptions& options) : options_(options) {
+  noise_state_ = options_.input_noise.seed;
   if (!options_.have_robot) {
     options_.robot = defaultTwinRobot();
     options_.have_robot = true;
@@ -256,8 +257,41 @@ bool Twin::runUntilOutput(const std::string& needle, double max_us) {
   return true;
 }
 
+// splitmix64: a small, seedable generator, so a noisy run replays exactly for its seed.
+double Twin::noiseUniform() {
+  uint64_t z = (noise_state_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);  // [0, 1)
+}
+
 void Twin::writeUart(const std::string& bytes) {
-  uart_in_.insert(uart_in_.end(), bytes.begin(), bytes.end());
+  const LineNoise& noise = options_.input_noise;
+  if (!noise.enabled()) {
+    uart_in_.insert(uart_in_.end(), bytes.begin(), bytes.end());
+    return;
+  }
+  // Whole lines are dropped or passed on at their terminator; bytes are corrupted on the way
+  // (a flipped '\n' merges two lines, a byte flipped into '\n' splits one, as on a real wire).
+  for (char c : bytes) {
+    ++noise_stats_.bytes;
+    if (c == '\n') ++noise_stats_.lines;
+    if (noiseUniform() < noise.corrupt_per_byte) {
+      uint8_t flip = 0;
+      while (flip == 0) flip = static_cast<uint8_t>(noiseUniform() * 256);
+      c = static_cast<char>(static_cast<uint8_t>(c) ^ flip);
+      ++noise_stats_.corrupted_bytes;
+    }
+    noisy_line_.push_back(c);
+    if (c != '\n') continue;
+    if (noiseUniform() < noise.drop_per_line) {
+      ++noise_stats_.dropped_lines;
+    } else {
+      uart_in_.insert(uart_in_.end(), noisy_line_.begin(), noisy_line_.end());
+    }
+    noisy_line_.clear();
+  }
 }
 
 std::string Twin::takeUartOutput() {

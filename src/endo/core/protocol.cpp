@@ -115,6 +115,14 @@ void Protocol::handleLine(const char* line, uint8_t length, uint32_t now_ms) {
     failParse(error);
     return;
   }
+  if (strict_ && cmd.has_sequence && !cmd.has_checksum && cmd.id != CommandId::kStrict) {
+    // Strict mode: a numbered line without its checksum cannot be known to be intact (a
+    // corrupted terminator splits "#5 pose ...*HH" into "#5 po" and "se ...*HH"), so it is
+    // refused like a damaged line: its number is not used up and the answer does not repeat it.
+    reply_has_sequence_ = false;
+    fail(kStrictNeeds);
+    return;
+  }
   if (cmd.has_sequence) {
     // #0 (re)starts the count; otherwise each numbered line must follow the last one. Every
     // intact numbered line uses up its number, whatever the refusal that follows (unknown

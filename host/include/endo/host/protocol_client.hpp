@@ -24,7 +24,11 @@
  * number and a valid checksum, turns the firmware's own strict mode on for the session (so an
  * unframed or damaged line is refused there too) and puts it back as it was on close(). A line
  * the firmware found damaged (bad checksum, input lost, ...) is not executed and does not use
- * up its number: the client sends it again, with the same number, up to `resends` times.
+ * up its number: the client sends it again, with the same number, up to `resends` times. The
+ * same happens when a line was lost (a later line's answer says `sequence: expected #SEQ`, or
+ * nothing came back), or its answer was damaged: the link is left to go quiet, and every
+ * unanswered line goes again in order. The numbers make that safe: a line the firmware had
+ * already executed is refused as out of sequence and reported done (Reply::answer_lost).
  *
  * Failures and the exit codes of the `endo` tool (exitCodeFor): SerialError for the port (3
  * disconnected, 4 timeout or silence, 5 cannot open), DeviceError for the protocol (1: an
@@ -89,6 +93,9 @@ struct Reply {
   std::string data;
   /// The text after "error:" (trimmed), or "" for ok.
   std::string errorReason() const;
+  /// Strict mode: the line was executed, but its answer was lost on the way (the line was sent
+  /// again and the firmware refused it as already done), so `data` is unknown (empty).
+  bool answer_lost = false;
 };
 
 /**
@@ -158,14 +165,20 @@ struct ClientOptions {
   bool strict = false;    ///< frame lines with #SEQ and *HH and check every reply
   /// In-flight budget in bytes; -1: the firmware's (capability line), 0: one line at a time.
   int inflight_bytes = -1;
-  int resends = 3;  ///< strict: how often a line the firmware found damaged is sent again
+  /// Strict: how often one line is sent again when it, or its answer, was damaged or lost.
+  int resends = 3;
+  /// Strict: after a damaged or lost line, how long the link must stay quiet before the
+  /// unanswered lines go again (the answers to lines sent before are drained meanwhile).
+  int quiet_ms = 50;
 };
 
 /// Counts of a session, for reports.
 struct ClientStats {
   long lines = 0;    ///< lines answered
-  long resends = 0;  ///< lines sent again after the firmware found them damaged
+  long resends = 0;  ///< times a line was sent again (damaged, lost, or answer lost)
   long max_inflight_bytes = 0;
+  long answers_lost = 0;   ///< lines executed whose answer never arrived intact
+  long stale_answers = 0;  ///< answers to lines sent before a resend, skipped
 };
 
 /// The request/reply link to the firmware (see the file comment).
@@ -229,7 +242,10 @@ class ProtocolClient {
     std::string wire;     ///< as sent, without "\n"
     long seq = -1;        ///< -1: unframed
     int resends = 0;
+    int timeouts = 0;
+    long generation = 0;  ///< resyncs_ when it was sent
   };
+  enum class Verdict { kDone, kStale, kResend };
   std::string frame(std::string_view command, long& seq);
   void startStrict();
   int budget() const;
@@ -240,7 +256,8 @@ class ProtocolClient {
   void sendPending(Pending p);
   Reply readOne();
   Reply readNext();
-  bool settle(Pending& p, Reply& reply);
+  Verdict settle(Pending& p, Reply& reply, std::string& why);
+  void resync();
 
   SerialPort& port_;
   ClientOptions options_;
@@ -250,6 +267,7 @@ class ProtocolClient {
   bool strict_started_ = false;
   std::string strict_before_;
   long next_seq_ = 0;
+  long resyncs_ = 0;             ///< times the pipe was drained and its lines sent again
   std::deque<Pending> sent_;     ///< on the wire, unanswered
   std::deque<Pending> waiting_;  ///< submitted, not yet sent (budget)
   std::deque<Reply> replies_;    ///< answered, not yet taken

@@ -45,6 +45,22 @@ struct ServoSlot {
   Servo servo;
 };
 
+/// Noise on the host -> board line, for soak tests of the link (docs/twin.md, "Line noise").
+struct LineNoise {
+  double corrupt_per_byte = 0;  ///< chance that a byte arrives with random bits flipped
+  double drop_per_line = 0;     ///< chance that a whole line ('\n'-terminated) never arrives
+  uint64_t seed = 1;            ///< the noise is reproducible for a seed
+  bool enabled() const { return corrupt_per_byte > 0 || drop_per_line > 0; }
+};
+
+/// What the line noise did.
+struct LineNoiseStats {
+  uint64_t bytes = 0;            ///< bytes the host sent
+  uint64_t corrupted_bytes = 0;  ///< of those, arrived changed
+  uint64_t lines = 0;            ///< complete lines the host sent
+  uint64_t dropped_lines = 0;    ///< of those, never arrived
+};
+
 /// Everything needed to build a twin.
 struct TwinOptions {
   std::string firmware_elf;  ///< path of the firmware ELF (avr-gcc output)
@@ -55,6 +71,7 @@ struct TwinOptions {
   double servo_band_margin_us = 100;  ///< see ServoParams::band_margin_us
   double servo_update_us = 1000;      ///< servo integration step (simulated)
   bool log_simavr = false;            ///< pass simavr's own messages to stderr
+  LineNoise input_noise{};            ///< noise on the bytes writeUart() feeds the board
 };
 
 /// Bus activity counters, for tests and the benchmark.
@@ -87,6 +104,8 @@ class Twin {
   bool runUntilOutput(const std::string& needle, double max_us);
   /// Queues bytes for the firmware's UART receiver.
   void writeUart(const std::string& bytes);
+  /// What TwinOptions::input_noise did to the bytes written so far.
+  const LineNoiseStats& noiseStats() const { return noise_stats_; }
   /// Bytes still queued for the firmware (not yet accepted by simavr's UART FIFO).
   size_t pendingUartInput() const { return uart_in_.size(); }
   /// Returns and clears everything the firmware transmitted since the last call.
@@ -137,6 +156,10 @@ class Twin {
   Pca9685 pca_;
   std::vector<ServoSlot> servos_;
   std::deque<uint8_t> uart_in_;
+  std::string noisy_line_;  ///< input_noise: the line being received, held until its '\n'
+  uint64_t noise_state_ = 0;
+  LineNoiseStats noise_stats_;
+  double noiseUniform();
   std::string uart_out_;
   bool uart_xoff_ = false;
   BusStats bus_;
