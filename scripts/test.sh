@@ -22,9 +22,10 @@ if [ "${ENDO_SKIP_SANITIZE:-0}" != 1 ]; then
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
     ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "lint|slow" \
-    -E '^(Fit|CosseratRoundTrip)\.'
+    -E '^(Fit|CosseratRoundTrip)\.|^Record\.WholeCalibrationLoop'
   # The calibration fits (Fit.*) and the Cosserat IK round trip (thousands of Cosserat solves)
   # take seconds optimized but many minutes unoptimized under ASan: they run in the first pass
-  # only; every other test of their programs still runs here.
+  # only; every other test of their programs still runs here. So does the twin's whole
+  # calibration loop (record, merge, a CC fit and two evaluations: 17 s optimized).
 fi
 echo "scripts/test.sh: all tests passed"

@@ -23,78 +23,19 @@
 #include "endo/host/robot_description.hpp"
 #include "endo/host/workspace.hpp"
 #include "firmware_image.hpp"
+#include "twin_device.hpp"
 
 namespace {
 
+using endo::twin::test::column;
 using endo::twin::test::exists;
 using endo::twin::test::firmwareElf;
-
-const std::string kEndo = std::string(ENDO_BINARY_DIR) + "/endo";
-const std::string kTwin = std::string(ENDO_BINARY_DIR) + "/endo-twin";
-
-/// Runs a shell command; returns its exit status (or -1 when it did not exit normally).
-int shell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-/// Rows of a CSV file, header first, fields split at commas.
-std::vector<std::vector<std::string>> readCsv(const std::string& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    rows.push_back(fields);
-  }
-  return rows;
-}
-
-int column(const std::vector<std::string>& header, const std::string& name) {
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == name) return static_cast<int>(i);
-  }
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
+using endo::twin::test::kEndo;
+using endo::twin::test::readCsv;
+using endo::twin::test::shell;
 
 /// endo-twin with the SerialControl firmware behind a pty link in a fresh folder.
-class DeviceWorkspace : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!exists(firmwareElf())) GTEST_SKIP() << "SerialControl firmware not built in this tree";
-    ASSERT_TRUE(exists(kEndo) && exists(kTwin)) << "build endo and endo-twin first";
-    char tmpl[] = "/tmp/endo-devws-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir = tmpl;
-    link = dir + "/tty";
-    pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      const std::string log = dir + "/twin.log";
-      if (!std::freopen(log.c_str(), "w", stderr)) _exit(126);
-      execl(kTwin.c_str(), kTwin.c_str(), firmwareElf().c_str(), "--pty-link", link.c_str(),
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    for (int i = 0; i < 200 && !exists(link); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    ASSERT_TRUE(exists(link)) << "endo-twin did not create " << link;
-  }
-
-  void TearDown() override {
-    if (pid > 0) {
-      kill(pid, SIGTERM);
-      waitpid(pid, nullptr, 0);
-    }
-    if (!dir.empty()) shell("rm -rf '" + dir + "'");
-  }
-
-  std::string dir, link;
-  pid_t pid = -1;
-};
+class DeviceWorkspace : public endo::twin::test::TwinDeviceTest {};
 
 }  // namespace
 

@@ -10,7 +10,7 @@
  * predicted tip is the constant-curvature FK of the pose that was actually sent (the decimal
  * text on the wire, parsed back), so prediction and robot see the same numbers.
  *
- * The conversation is a strict ProtocolClient (protocol_client.hpp): every reply must carry
+ * The conversation is a strict DeviceSession (device_session.hpp): every reply must carry
  * the line's sequence number and a valid checksum, a line the firmware found damaged is sent
  * again, a corrupted reply is an error, never a silently skipped motion. Serial failures come
  * out as SerialError (kDisconnected, kSilent, kTimeout, kIo), protocol failures as DeviceError.
@@ -22,22 +22,15 @@
 #include <string>
 #include <vector>
 
+#include "endo/host/device_session.hpp"
 #include "endo/host/protocol_client.hpp"
 #include "endo/host/workspace.hpp"
 
 namespace endo::host {
 
-/// How to run the exploration on a device.
-struct DeviceWorkspaceOptions {
-  std::string port;  ///< /dev/ttyACM0 or the twin's pty (or its --pty-link)
-  int baud = 115200;
-  int timeout_ms = 2000;    ///< longest wait for a reply line, and for any progress of a move
-  int boot_quiet_ms = 300;  ///< the boot output is over after this much silence
-  int boot_max_ms = 2500;   ///< at most this long waiting for the boot output
-  long limit = -1;          ///< run only the first N motions of the sequence (-1: all)
-  /// Speed limit of the fastest servo of a move, deg/s; <= 0 uses the slowest tendon servo's
-  /// no-load speed from the robot file (the fastest the firmware accepts).
-  double speed_deg_per_s = 0;
+/// How to run the exploration on a device: the link, and how many motions.
+struct DeviceWorkspaceOptions : DeviceLinkOptions {
+  long limit = -1;  ///< run only the first N motions of the sequence (-1: all)
 };
 
 /// What the firmware reports for one servo (`servo CH`).
