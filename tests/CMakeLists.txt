@@ -30,6 +30,12 @@ gtest_discover_tests(test_ik_slow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TI
 find_package(nlohmann_json 3 REQUIRED)
 # test_device_workspace drives the host's device workspace against the twin: endo_host too.
 endo_test_folder(twin twin_core endo_host nlohmann_json::nlohmann_json)
+# Issue 13's figure: 1,000 path points streamed to the twin at 50 Hz (20 s of wall time, plus
+# the IK): the DISABLED_ test of tests/twin/test_path_device.cpp, label slow.
+add_test(NAME twin_path_1000_points COMMAND test_twin
+  --gtest_filter=PathDevice.DISABLED_ThousandPointsAt50HzWithoutALateOrDroppedPose
+  --gtest_also_run_disabled_tests)
+set_tests_properties(twin_path_1000_points PROPERTIES LABELS slow TIMEOUT 300)
 # Firmware sources on the host with fake Arduino headers (target defined in avr/), and the
 # firmware's AVR builds, sizes, boots and checks.
 add_subdirectory(avr)

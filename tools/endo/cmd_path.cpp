@@ -1,6 +1,7 @@
 // endo path: IK along a Cartesian path (line, circle or waypoints) sampled at a rate, warm
 // started point to point; a CSV of commands and predicted tips with the tracking error, and
 // the four-view figure of commanded against predicted paths (docs/ik.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +10,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "endo/core/actuation.h"
 #include "endo/core/angles.h"
+#include "endo/host/device_stream.hpp"
 #include "endo/host/plot.hpp"
 #include "exit_codes.hpp"
 #include "ik_report.hpp"
@@ -25,6 +28,8 @@ struct PathArgs {
   std::string waypoints;
   double speed_mm_s = 0, duration_s = 0, rate_hz = 50;
   std::string out = "out/path";
+  host::DeviceLinkOptions device;  ///< device.port set: stream the path to the robot
+  double late_ms = -1;
 };
 
 struct Waypoint {
@@ -166,11 +171,137 @@ std::vector<Waypoint> samplePath(const std::vector<Waypoint>& w, const PathArgs&
   return out;
 }
 
+/// --device: streams the solved poses at the rate, reads back, writes DIR/device.csv and
+/// reports lateness, refusals and read-back against the host's prediction of the pose sent.
+int streamToDevice(const PathArgs& args, const host::RobotDescription& robot,
+                   const std::vector<Pose>& poses) {
+  const RobotConfig& core = robot.core;
+  host::ExplorationOptions predict;
+  predict.mapping = parseMapping(args.ik.mapping.empty() ? robot.default_mapping : args.ik.mapping);
+  // What goes on the wire (two decimals: the firmware keeps 0.01 deg) and what it means.
+  std::vector<std::vector<double>> wire;
+  std::vector<ServoTargets> expected;
+  for (const Pose& p : poses) {
+    Pose sent;
+    wire.push_back(host::wirePose(core, p, sent, 2));
+    expected.push_back(host::evaluatePose(robot, sent, predict).servos);
+  }
+  // Channel -> (segment, tendon) for the read-back comparison.
+  std::vector<std::pair<int, int>> where(16, {-1, -1});
+  for (int s = 0; s < core.segment_count; ++s)
+    for (int k = 0; k < core.segments[s].tendon_count; ++k)
+      where.at(core.segments[s].tendons[k].servo.channel) = {s, k};
+  auto tick_deg = [&](int s, int k) {
+    const ServoConfig& servo = core.segments[s].tendons[k].servo;
+    return std::abs(ticksToServoAngle_deg(servo, core.pca9685, 2001) -
+                    ticksToServoAngle_deg(servo, core.pca9685, 2000));
+  };
+
+  host::StreamOptions options;
+  options.rate_hz = args.rate_hz;
+  options.late_ms = args.late_ms;
+  host::StreamReport report;
+  std::string firmware;
+  try {
+    host::DeviceSession session(robot, args.device, predict.mapping, [](const std::string& line) {
+      std::fprintf(stderr, "device: %s\n", line.c_str());
+    });
+    firmware = session.firmware();
+    report =
+        host::streamPoses(session, wire, options, [](long done, long all, long late, long dropped) {
+          if (done % 25 == 0 || done == all)
+            std::fprintf(stderr, "\r  device: %ld / %ld poses, %ld late, %ld dropped", done, all,
+                         late, dropped);
+          if (done == all) std::fprintf(stderr, "\n");
+        });
+    session.restore();
+  } catch (const host::SerialError& e) {
+    std::fprintf(stderr, "\nendo: path --device: %s\n", e.what());
+    return exitCodeFor(e);
+  } catch (const host::DeviceError& e) {
+    std::fprintf(stderr, "\nendo: path --device: %s\n", e.what());
+    return kExitFailed;
+  }
+
+  const std::string csv_path = args.out + "/device.csv";
+  std::ofstream csv(csv_path);
+  if (!csv) throw std::runtime_error(csv_path + ": cannot write");
+  csv << "index,scheduled_s,sent_s,answered_s,lag_ms,late,status,move_ms,clamped,pose_deg,"
+         "readback_channel,readback_angle_deg,readback_target_deg,predicted_deg,"
+         "target_minus_predicted_deg\n";
+  long checked = 0, mismatched = 0;
+  double worst = 0;
+  for (size_t i = 0; i < report.poses.size(); ++i) {
+    const host::StreamedPose& p = report.poses[i];
+    std::string pose_text;
+    for (double v : wire[i])
+      pose_text += (pose_text.empty() ? "" : " ") + host::protocolNumber(v, 2);
+    csv << i << "," << p.scheduled_s << "," << p.sent_s << "," << p.answered_s << ","
+        << 1000 * (p.sent_s - p.scheduled_s) << "," << (p.late ? 1 : 0) << ","
+        << (p.ok ? "ok" : "dropped: " + p.error) << "," << p.move_ms << "," << p.clamped << ","
+        << pose_text << ",";
+    if (p.ok && p.readback_channel >= 0) {
+      const auto [s, k] = where.at(p.readback_channel);
+      const double predicted = expected[i].servo[s][k].angle_deg;
+      const double diff = p.readback.target_deg - predicted;
+      ++checked;
+      worst = std::max(worst, std::abs(diff));
+      if (std::abs(diff) > tick_deg(s, k)) ++mismatched;
+      csv << p.readback_channel << "," << p.readback.angle_deg << "," << p.readback.target_deg
+          << "," << predicted << "," << diff << "\n";
+    } else {
+      csv << ",,,,\n";
+    }
+  }
+  if (!csv) throw std::runtime_error(csv_path + ": write failed");
+  // After the last pose arrived every servo must be where the host predicts.
+  long final_mismatched = 0;
+  double final_worst = 0;
+  for (size_t n = 0; n < report.final_servos.size(); ++n) {
+    const host::ServoReading& r = report.final_servos[n];
+    const auto [s, k] = where.at(r.channel);
+    const double diff = r.angle_deg - expected.back().servo[s][k].angle_deg;
+    final_worst = std::max(final_worst, std::abs(diff));
+    if (std::abs(diff) > tick_deg(s, k)) ++final_mismatched;
+  }
+  std::printf("Device %s: %s\n", args.device.port.c_str(), firmware.c_str());
+  std::printf("  streamed              %zu poses at %.1f Hz in %.2f s\n", report.poses.size(),
+              args.rate_hz, report.seconds);
+  std::printf("  late                  %ld (lag mean %.2f ms, max %.2f ms; late: > %.1f ms)\n",
+              report.late, report.mean_lag_ms, report.max_lag_ms,
+              args.late_ms >= 0 ? args.late_ms : 500.0 / args.rate_hz);
+  std::printf("  dropped               %ld (refused by the firmware); %ld lines resent\n",
+              report.dropped, report.resends);
+  std::printf(
+      "  read-back targets     %ld checked (after %ld of %zu poses), %ld off the host's "
+      "prediction by more than a tick (max %.3f deg)\n",
+      checked, report.read_back, report.poses.size(), mismatched, worst);
+  std::printf("  final servos          %zu read back, %ld off the prediction (max %.3f deg)\n",
+              report.final_servos.size(), final_mismatched, final_worst);
+  std::printf("  device log            %s\n", csv_path.c_str());
+  if (report.dropped || mismatched || final_mismatched) {
+    std::fprintf(stderr, "endo: path --device: %ld dropped, %ld read-back mismatches\n",
+                 report.dropped, mismatched + final_mismatched);
+    return kExitFailed;
+  }
+  if (report.late) {
+    std::fprintf(stderr, "endo: path --device: warning: %ld of %zu poses late\n", report.late,
+                 report.poses.size());
+  }
+  return kExitOk;
+}
+
 int runPath(const PathArgs& args) {
   const host::RobotDescription robot = loadRobot(args.ik.robot_path);
   const std::vector<Waypoint> samples = samplePath(pathWaypoints(args), args);
   host::ik::IkSolver solver = makeSolverFromArgs(robot, args.ik);
   const bool configuration = !(args.ik.model == "cosserat" && args.ik.command == "tendons");
+  const bool device = !args.device.port.empty();
+  if (device && !configuration) {
+    throw UsageError(
+        "--device streams poses (theta1/theta2 per segment): the firmware has no command for "
+        "tendon displacements; use --command pose");
+  }
   Pose from{};
   if (fromPose(robot, args.ik, from))
     solver.setWarmStart(host::ik::bendingFromPose(robot.core, from));
@@ -191,8 +322,10 @@ int runPath(const PathArgs& args) {
   int failed = 0;
   double max_error = 0, sum_error = 0;
   std::string first_failure;
+  std::vector<Pose> solved_poses;
   for (size_t i = 0; i < samples.size(); ++i) {
     const host::ik::IkResult r = solver.solve({samples[i].position_mm, samples[i].direction});
+    if (r.ok()) solved_poses.push_back(r.pose);
     const Eigen::Vector3d& t = samples[i].position_mm;
     csv << i << "," << samples[i].time_s << "," << t.x() << "," << t.y() << "," << t.z() << ","
         << host::ik::ikStatusName(r.status);
@@ -248,10 +381,12 @@ int runPath(const PathArgs& args) {
   host::writeWorkspaceFigure(figure, png);
   std::printf("%s\ncsv    %s\nfigure %s\n", footer, csv_path.c_str(), png.c_str());
   if (failed) {
-    std::fprintf(stderr, "endo: path: %d of %zu points not solved (first: %s)\n", failed,
-                 samples.size(), first_failure.c_str());
+    std::fprintf(stderr, "endo: path: %d of %zu points not solved (first: %s)%s\n", failed,
+                 samples.size(), first_failure.c_str(),
+                 device ? "; the path is not streamed to the device" : "");
     return kExitFailed;
   }
+  if (device) return streamToDevice(args, robot, solved_poses);
   return kExitOk;
 }
 
@@ -276,6 +411,25 @@ void addPathCommand(CLI::App& app) {
   cmd->add_option("--rate", args->rate_hz, "Points per second")->capture_default_str();
   cmd->add_option("--out", args->out, "Output folder (path.csv, path.png)")->capture_default_str();
   addIkOptions(cmd, args->ik);
+  auto* device =
+      cmd->add_option("--device", args->device.port,
+                      "Stream the path to the robot at --rate: serial port (/dev/ttyACM0 "
+                      "or the twin's pty); logs DIR/device.csv");
+  cmd->add_option("--late-ms", args->late_ms,
+                  "--device: a pose sent later than this after its slot is late (default: half "
+                  "a period)")
+      ->needs(device);
+  cmd->add_option("--timeout-ms", args->device.timeout_ms,
+                  "--device: longest wait for a reply line or for a move to progress")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str()
+      ->needs(device);
+  cmd->add_option("--servo-speed", args->device.speed_deg_per_s,
+                  "--device: servo speed limit, deg/s (default: the servos' no-load speed)")
+      ->needs(device);
+  cmd->add_option("--baud", args->device.baud, "--device: baud rate")
+      ->capture_default_str()
+      ->needs(device);
   cmd->callback([args] {
     const int code = runPath(*args);
     if (code != kExitOk) throw CLI::RuntimeError(code);

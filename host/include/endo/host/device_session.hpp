@@ -90,6 +90,9 @@ class DeviceSession {
   /// The firmware's capability line.
   const std::string& firmware() const { return firmware_; }
   const std::string& port() const { return link_.port; }
+  const DeviceLinkOptions& link() const { return link_; }
+  /// The robot the session drives.
+  const RobotDescription& robot() const { return robot_; }
 
   /// `duration MS`: minimum duration of later moves (0: as fast as the speed allows).
   void setDuration(int ms, const std::string& context = "set-up");
