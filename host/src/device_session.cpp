@@ -37,27 +37,15 @@ double runSpeed(const RobotConfig& core, double option_deg_per_s) {
 
 }  // namespace
 
-std::string protocolNumber(double value, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 6), value);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-  }
-  if (s == "-0") s = "0";
-  return s;
-}
-
 std::vector<double> wirePose(const RobotConfig& core, const Pose& planned, Pose& sent,
                              int decimals) {
   std::vector<double> deg;
   sent = Pose{};
   for (int i = 0; i < core.segment_count; ++i) {
     const double t1 =
-        std::strtod(protocolNumber(planned.theta1_rad[i] * kDegPerRad, decimals).c_str(), nullptr);
+        std::strtod(formatNumber(planned.theta1_rad[i] * kDegPerRad, decimals).c_str(), nullptr);
     const double t2 =
-        std::strtod(protocolNumber(planned.theta2_rad[i] * kDegPerRad, decimals).c_str(), nullptr);
+        std::strtod(formatNumber(planned.theta2_rad[i] * kDegPerRad, decimals).c_str(), nullptr);
     deg.push_back(t1);
     deg.push_back(t2);
     // Predict for the numbers on the wire, not the unrounded plan.
@@ -98,7 +86,7 @@ DeviceSession::DeviceSession(const RobotDescription& robot, const DeviceLinkOpti
   saved_duration_ = client_->call("duration", "set-up");
   try {
     client_->call(std::string("mapping ") + mappingName(mapping), "set-up");
-    client_->call("speed " + protocolNumber(runSpeed(robot.core, link.speed_deg_per_s)), "set-up");
+    client_->call("speed " + formatNumber(runSpeed(robot.core, link.speed_deg_per_s)), "set-up");
     // As fast as the speed limit allows: the fastest honest move the firmware makes.
     setDuration(0);
   } catch (const DeviceError&) {
@@ -147,8 +135,8 @@ DeviceMoveResult DeviceSession::arriveAndRead(const std::string& context) {
     if (std::fabs(servo.angle_deg - servo.target_deg) > 0.011) {
       throw DeviceError(cat(context, ", servo ", std::to_string(servo.channel),
                             ": not at its target after the move (angle ",
-                            protocolNumber(servo.angle_deg), ", target ",
-                            protocolNumber(servo.target_deg), ")"));
+                            formatNumber(servo.angle_deg), ", target ",
+                            formatNumber(servo.target_deg), ")"));
     }
   }
   return result;
@@ -176,14 +164,14 @@ int DeviceSession::sendServos(const std::vector<std::pair<int, double>>& servo_d
   // Pipelined within the budget: the firmware starts each as it arrives, from where the servos
   // are, so the servos of one row move together.
   for (const auto& [channel, deg] : servo_deg) {
-    client_->submit("servo " + std::to_string(channel) + " " + protocolNumber(deg, 2));
+    client_->submit("servo " + std::to_string(channel) + " " + formatNumber(deg, 2));
   }
   int longest_ms = 0;
   for (const auto& [channel, deg] : servo_deg) {
     const Reply reply = client_->nextReply();
     const std::string what = context + ", servo " + std::to_string(channel);
     if (!reply.ok) {
-      throw DeviceError(cat(what, ": `servo ", std::to_string(channel), " ", protocolNumber(deg, 2),
+      throw DeviceError(cat(what, ": `servo ", std::to_string(channel), " ", formatNumber(deg, 2),
                             "` answered error: ", reply.data));
     }
     int ms = 0;

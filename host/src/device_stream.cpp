@@ -14,7 +14,7 @@ namespace {
 
 std::string poseLine(const std::vector<double>& deg) {
   std::string line = "pose";
-  for (double v : deg) line.append(" ").append(protocolNumber(v, 2));
+  for (double v : deg) line.append(" ").append(formatNumber(v, 2));
   return line;
 }
 

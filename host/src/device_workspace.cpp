@@ -42,7 +42,7 @@ std::vector<DeviceMotion> runDeviceWorkspace(const RobotDescription& robot,
       ++run.skipped_below_base;
     } else {
       motion.pose_command = "pose";
-      for (double v : deg) motion.pose_command.append(" ").append(protocolNumber(v));
+      for (double v : deg) motion.pose_command.append(" ").append(formatNumber(v));
       DeviceMoveResult moved =
           session.movePose(deg, device.port + ": motion " + std::to_string(index));
       motion.move_ms = moved.move_ms;

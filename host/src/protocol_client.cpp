@@ -106,22 +106,24 @@ double numberField(std::string_view data, std::string_view key, std::string_view
   return value;
 }
 
-/// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5").
-std::string formatNumber(double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", value);
-  std::string s = buf;
-  s.erase(s.find_last_not_of('0') + 1);
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  if (s == "-0") s = "0";
-  return s;
-}
-
 std::string contextOr(std::string_view context, std::string_view command) {
   return context.empty() ? cat("`", std::string(command), "`") : std::string(context);
 }
 
 }  // namespace
+
+// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5").
+std::string formatNumber(double value, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 6), value);
+  std::string s = buf;
+  if (s.find('.') != std::string::npos) {
+    s.erase(s.find_last_not_of('0') + 1);
+    if (!s.empty() && s.back() == '.') s.pop_back();
+  }
+  if (s == "-0") s = "0";
+  return s;
+}
 
 int exitCodeFor(const SerialError& e) {
   switch (e.kind()) {

@@ -109,8 +109,8 @@ TEST_F(Record, DisplacementCommandsDriveTheServosThroughThePulleys) {
   std::string csv;
   for (int s = 0; s < robot.segmentCount(); ++s)
     for (int k = 0; k < robot.core.segments[s].tendon_count; ++k)
-      csv += (csv.empty() ? "" : ",") + std::string("pull_mm_") + std::to_string(s + 1) + "_" +
-             std::to_string(k + 1);
+      csv += (csv.empty() ? "" : ",") + std::string("pull_mm_") + std::to_string(s) + "_" +
+             std::to_string(k);
   csv += ",label\n";
   // Three rows: one tendon of each segment pulled, then a pull past the pulley's limit
   // (clamped, counted), then back to zero.
@@ -150,13 +150,13 @@ TEST_F(Record, DisplacementCommandsDriveTheServosThroughThePulleys) {
 
 TEST_F(Record, BadCommandsAreRefusedBeforeAnythingMoves) {
   std::ofstream(dir + "/poses.csv")
-      << "theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2,theta1_deg_3,theta2_deg_3\n"
+      << "theta1_deg_0,theta2_deg_0,theta1_deg_1,theta2_deg_1,theta1_deg_2,theta2_deg_2\n"
          "0,30,90,30,180,30\n0,30,90,120,180,30\n";
   EXPECT_EQ(record("--commands " + dir + "/poses.csv --out " + dir + "/rec.csv"), 64);
   EXPECT_NE(err().find("poses.csv:3: segment 1: theta2 120 deg is outside 0..90"),
             std::string::npos)
       << err();
-  std::ofstream(dir + "/broken.csv") << "theta1_deg_1,theta2_deg_1\n0,x\n";
+  std::ofstream(dir + "/broken.csv") << "theta1_deg_0,theta2_deg_0\n0,x\n";
   EXPECT_EQ(record("--commands " + dir + "/broken.csv --out " + dir + "/rec.csv"), 1);
   EXPECT_NE(err().find("broken.csv:"), std::string::npos) << err();
   EXPECT_FALSE(endo::twin::test::exists(dir + "/rec.csv"));
@@ -211,6 +211,11 @@ std::string motiveExport(const cal::Dataset& data, double offset_s, double settl
     const double local = f / 100.0 - offset_s;  // recording clock
     while (row + 1 < data.rows.size() && local >= data.rows[row + 1].time_s - settle_s) ++row;
     Eigen::Vector3d p = data.rows[row].tip_mm;
+    if (row == 0 && local < data.rows[0].time_s - settle_s) {
+      // The first move, from 20 mm above the first row's position (the spine at rest).
+      const double a = std::max(0.0, 1.0 - (data.rows[0].time_s - settle_s - local));
+      p += (1 - a) * Eigen::Vector3d(0, 0, 20);
+    }
     const double leave = data.rows[row].time_s + after_s;
     if (row + 1 < data.rows.size() && local > leave) {
       const double a = (local - leave) / (data.rows[row + 1].time_s - settle_s - leave);
@@ -258,7 +263,7 @@ TEST_F(Record, WholeCalibrationLoopThroughTheTwin) {
 
   // 3. Merge by time: the clock offset is estimated.
   ASSERT_EQ(shell(kEndo + " merge " + dir + "/rec.csv " + dir + "/take.csv --out " + dir +
-                  "/data.csv > " + dir + "/merge.txt 2>&1"),
+                  "/data.csv --max-offset 3 > " + dir + "/merge.txt 2>&1"),
             0)
       << fileText(dir + "/merge.txt");
   const std::string merge_text = fileText(dir + "/merge.txt");

@@ -234,8 +234,7 @@ int streamToDevice(const PathArgs& args, const host::RobotDescription& robot,
   for (size_t i = 0; i < report.poses.size(); ++i) {
     const host::StreamedPose& p = report.poses[i];
     std::string pose_text;
-    for (double v : wire[i])
-      pose_text += (pose_text.empty() ? "" : " ") + host::protocolNumber(v, 2);
+    for (double v : wire[i]) pose_text += (pose_text.empty() ? "" : " ") + host::formatNumber(v, 2);
     csv << i << "," << p.scheduled_s << "," << p.sent_s << "," << p.answered_s << ","
         << 1000 * (p.sent_s - p.scheduled_s) << "," << (p.late ? 1 : 0) << ","
         << (p.ok ? "ok" : "dropped: " + p.error) << "," << p.move_ms << "," << p.clamped << ","

@@ -150,12 +150,12 @@ std::vector<Step> csvSteps(const host::RobotDescription& robot, const cal::Datas
         const double max_bend = core.segments[s].max_bend_rad * kDegPerRad;
         if (!(t1 >= -360 && t1 <= 360)) {
           throw UsageError(where(row) + ": segment " + std::to_string(s) + ": theta1 " +
-                           host::protocolNumber(t1) + " deg is outside -360..360");
+                           host::formatNumber(t1) + " deg is outside -360..360");
         }
         if (!(t2 >= 0 && t2 <= max_bend + 1e-9)) {
           throw UsageError(where(row) + ": segment " + std::to_string(s) + ": theta2 " +
-                           host::protocolNumber(t2) + " deg is outside 0.." +
-                           host::protocolNumber(max_bend, 2));
+                           host::formatNumber(t2) + " deg is outside 0.." +
+                           host::formatNumber(max_bend, 2));
         }
         step.pose_deg.push_back(std::round(t1 * 100) / 100);
         step.pose_deg.push_back(std::round(t2 * 100) / 100);
@@ -173,10 +173,10 @@ std::vector<Step> csvSteps(const host::RobotDescription& robot, const cal::Datas
             if (angle < servo.min_angle_deg - kLimitTolerance_deg ||
                 angle > servo.max_angle_deg + kLimitTolerance_deg) {
               throw UsageError(where(row) + ": segment " + std::to_string(s) + " tendon " +
-                               std::to_string(k) + ": servo angle " +
-                               host::protocolNumber(angle, 2) + " deg is outside its limits " +
-                               host::protocolNumber(servo.min_angle_deg, 2) + ".." +
-                               host::protocolNumber(servo.max_angle_deg, 2));
+                               std::to_string(k) + ": servo angle " + host::formatNumber(angle, 2) +
+                               " deg is outside its limits " +
+                               host::formatNumber(servo.min_angle_deg, 2) + ".." +
+                               host::formatNumber(servo.max_angle_deg, 2));
             }
           } else if (clampServoAngle(servo, angle) != kWithinLimits) {
             // A pull the pulley cannot make: clamped as a pose would be, and counted.

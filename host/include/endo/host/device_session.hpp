@@ -12,7 +12,7 @@
  *
  * - moveAndRead(): a pose (or raw servo angles), wait for arrival (`status` until
  *   `state=holding move_ms=0`), then every tendon servo read back with `servo CH`;
- * - the decimal text the protocol carries (protocolNumber, wirePose): the host predicts for
+ * - the decimal text the protocol carries (formatNumber, wirePose): the host predicts for
  *   the numbers on the wire, never for the unrounded plan.
  *
  * Failures: SerialError (3 disconnected, 4 silent or timeout, 5 cannot open) and DeviceError
@@ -52,9 +52,6 @@ struct DeviceMoveResult {
   /// Every tendon servo as read back after arrival, segment by segment, tendon by tendon.
   std::vector<ServoReading> servos;
 };
-
-/// Shortest protocol decimal of a value with at most `decimals` decimals ("90", "-7.5").
-std::string protocolNumber(double value, int decimals = 3);
 
 /**
  * The pose in the protocol's decimals (deg, theta1 theta2 per segment, base first) and, in
