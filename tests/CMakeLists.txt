@@ -36,6 +36,12 @@ if(TARGET test_twin)
            COMMAND test_twin --gtest_filter=LinkNoiseSoak.* --gtest_also_run_disabled_tests)
   set_tests_properties(twin_noise_soak PROPERTIES LABELS slow TIMEOUT 3600)
 endif()
+# Issue 13's figure: 1,000 path points streamed to the twin at 50 Hz (20 s of wall time, plus
+# the IK): the DISABLED_ test of tests/twin/test_path_device.cpp, label slow.
+add_test(NAME twin_path_1000_points COMMAND test_twin
+  --gtest_filter=PathDevice.DISABLED_ThousandPointsAt50HzWithoutALateOrDroppedPose
+  --gtest_also_run_disabled_tests)
+set_tests_properties(twin_path_1000_points PROPERTIES LABELS slow TIMEOUT 300)
 # Firmware sources on the host with fake Arduino headers (target defined in avr/), and the
 # firmware's AVR builds, sizes, boots and checks.
 add_subdirectory(avr)

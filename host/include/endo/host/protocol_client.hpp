@@ -58,9 +58,9 @@ class DeviceError : public std::runtime_error {
 /// Exit code of the `endo` tool for a port failure: 3 disconnected, 4 timeout, 5 cannot open.
 int exitCodeFor(const SerialError& e);
 
-/// Shortest decimal text of a value with at most 3 decimals ("90", "33.333", "-7.5"): how
-/// the host writes numbers into protocol lines.
-std::string formatNumber(double value);
+/// Shortest decimal text of a value with at most `decimals` decimals ("90", "33.333", "-7.5"):
+/// how the host writes numbers into protocol lines (the firmware keeps angles to 0.01 deg).
+std::string formatNumber(double value, int decimals = 3);
 /// Exit code for a protocol failure (1).
 inline int exitCodeFor(const DeviceError&) { return 1; }
 
