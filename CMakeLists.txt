@@ -25,6 +25,14 @@ endif()
 option(ENDO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ENDO_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(ENDO_AVR_CHECKS "Compile the core and firmware with avr-g++ as tests" ON)
+# Python bindings (python/, `import endo`): on when pybind11 and Debian's Python are found,
+# off in sanitizer builds (the ASan runtime cannot be loaded into an unsanitized python3).
+if(ENDO_SANITIZE)
+  set(ENDO_PYTHON_DEFAULT OFF)
+else()
+  set(ENDO_PYTHON_DEFAULT ON)
+endif()
+option(ENDO_PYTHON "Build the Python module endo (pybind11) in build/python" ${ENDO_PYTHON_DEFAULT})
 
 add_compile_options(-Wall -Wextra -Werror)
 if(ENDO_SANITIZE)
@@ -51,3 +59,7 @@ foreach(optional twin)
     add_subdirectory(${optional})
   endif()
 endforeach()
+# After the twin: the module's tests and its Twin context manager use build/endo-twin.
+if(ENDO_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -15,6 +15,8 @@ packages=(
   simavr libsimavr-dev libelf-dev
   # fuzzing (libFuzzer with ASan/UBSan) and static checks
   clang-14 libclang-rt-14-dev clang-format clang-tidy cppcheck
+  # Python bindings (python/, Debian's /usr/bin/python3), their tests and examples
+  pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib python3-venv python3-setuptools
 )
 
 missing=()

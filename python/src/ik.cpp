@@ -1,0 +1,7 @@
+#include "bindings.hpp"
+
+namespace endo::python {
+
+void bindIk(py::module_&) {}
+
+}  // namespace endo::python
