@@ -80,6 +80,12 @@ foreach(test ${ENDO_PYTHON_TESTS})
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_${name} PROPERTIES LABELS python ENVIRONMENT "${python_env}" TIMEOUT 300)
 endforeach()
+# `pip install` into a fresh venv and the tests against the installed module: a whole second
+# CMake build (minutes), so label `slow` (ctest -L slow), outside the default suite.
+add_test(NAME python_pip_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.sh ${Python_EXECUTABLE}
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/pip-install $<TARGET_FILE:endo>)
+set_tests_properties(python_pip_install PROPERTIES LABELS "python;slow" TIMEOUT 3600)
 # The example notebook-style script (examples/python): run so that it cannot rot.
 if(EXISTS ${PROJECT_SOURCE_DIR}/examples/python/endo_tour.py)
   add_test(NAME python_example_endo_tour

@@ -40,57 +40,83 @@ py::array_t<T> table(const RobotConfig& robot, const std::vector<py::ssize_t>& b
   return out;
 }
 
+[[noreturn]] void mappingFailed(Mapping mapping, MappingStatus status) {
+  throw py::value_error(std::string("the ") + mappingName(mapping) +
+                        " mapping cannot drive this robot (" +
+                        (status == MappingStatus::kUnequalTendonCounts
+                             ? "it needs the same tendon layout in every segment"
+                             : "unsupported geometry") +
+                        ")");
+}
+
+/**
+ * Servo commands of `count` sets of pulls, pullsOf(c, pulls) giving the c-th (false: a mapping
+ * failed). One pass without the GIL and without intermediate arrays: a million
+ * configurations need no more memory than their outputs.
+ */
+template <typename PullsOf>
 ServoCommands commandsOf(const RobotConfig& robot, const std::vector<py::ssize_t>& batch,
-                         const std::vector<TendonPulls>& pulls) {
-  std::vector<ServoTargets> targets(pulls.size());
+                         size_t count, PullsOf pullsOf) {
+  const int width = maxTendons(robot);
+  const std::vector<py::ssize_t> shape = withTail(batch, {robot.segment_count, width});
+  ServoCommands out;
+  out.pull_mm = py::array_t<double>(shape);
+  out.servo_deg = py::array_t<double>(shape);
+  out.pulse_us = py::array_t<double>(shape);
+  out.ticks = py::array_t<uint16_t>(shape);
+  out.limit = py::array_t<uint8_t>(shape);
+  out.achieved_pull_mm = py::array_t<double>(shape);
+  out.clamped = py::array_t<int32_t>(batch);
+  double *pull = out.pull_mm.mutable_data(), *deg = out.servo_deg.mutable_data(),
+         *pulse = out.pulse_us.mutable_data(), *achieved = out.achieved_pull_mm.mutable_data();
+  uint16_t* ticks = out.ticks.mutable_data();
+  uint8_t* limit = out.limit.mutable_data();
+  int32_t* clamped = out.clamped.mutable_data();
+  bool ok = true;
   {
     py::gil_scoped_release release;
-    for (size_t c = 0; c < pulls.size(); ++c) pullsToServoTargets(robot, pulls[c], targets[c]);
+    for (size_t c = 0; c < count && ok; ++c) {
+      TendonPulls pulls{};
+      ok = pullsOf(c, pulls);
+      ServoTargets targets;
+      clamped[c] = pullsToServoTargets(robot, pulls, targets);
+      for (int i = 0; i < robot.segment_count; ++i) {
+        for (int k = 0; k < width; ++k) {
+          const bool real = k < robot.segments[i].tendon_count;
+          const ServoTarget& t = targets.servo[i][k];
+          *pull++ = real ? pulls.pull_mm[i][k] : kNaN;
+          *deg++ = real ? t.angle_deg : kNaN;
+          *pulse++ = real ? t.pulse_q4 / double(kPulseQ4PerUs) : kNaN;
+          *ticks++ = real ? t.ticks : 0;
+          *limit++ = real ? t.limit : 0;
+          *achieved++ =
+              real ? servoAngleToPull_mm(robot.segments[i].tendons[k].servo, t.angle_deg) : kNaN;
+        }
+      }
+    }
   }
-  ServoCommands out;
-  const size_t n = pulls.size();
-  out.pull_mm = table<double>(robot, batch, n, kNaN,
-                              [&](size_t c, int i, int k) { return pulls[c].pull_mm[i][k]; });
-  out.servo_deg = table<double>(robot, batch, n, kNaN, [&](size_t c, int i, int k) {
-    return targets[c].servo[i][k].angle_deg;
-  });
-  out.pulse_us = table<double>(robot, batch, n, kNaN, [&](size_t c, int i, int k) {
-    return targets[c].servo[i][k].pulse_q4 / double(kPulseQ4PerUs);
-  });
-  out.ticks = table<uint16_t>(robot, batch, n, 0,
-                              [&](size_t c, int i, int k) { return targets[c].servo[i][k].ticks; });
-  out.limit = table<uint8_t>(robot, batch, n, 0,
-                             [&](size_t c, int i, int k) { return targets[c].servo[i][k].limit; });
-  out.achieved_pull_mm = table<double>(robot, batch, n, kNaN, [&](size_t c, int i, int k) {
-    return servoAngleToPull_mm(robot.segments[i].tendons[k].servo,
-                               targets[c].servo[i][k].angle_deg);
-  });
-  out.clamped = py::array_t<int32_t>(batch);
-  int32_t* p = out.clamped.mutable_data();
-  for (size_t c = 0; c < n; ++c) p[c] = targets[c].clamped_count;
   return out;
 }
 
-std::vector<TendonPulls> mapPoses(const RobotDescription& robot, const PoseBatch& poses,
-                                  Mapping mapping) {
-  std::vector<TendonPulls> pulls(poses.poses.size());
+/// The mapping's pulls of a batch of poses, into `out` (a (..., segments, tendons) table).
+py::array_t<double> mapPoses(const RobotDescription& robot, const PoseBatch& poses,
+                             Mapping mapping) {
+  const int width = maxTendons(robot.core);
+  py::array_t<double> out(withTail(poses.shape, {robot.segmentCount(), width}));
+  double* p = out.mutable_data();
   MappingStatus status = MappingStatus::kOk;
   {
     py::gil_scoped_release release;
-    for (size_t c = 0; c < pulls.size() && status == MappingStatus::kOk; ++c) {
-      pulls[c] = TendonPulls{};
-      status = tendonPulls(mapping, robot.core, poses.poses[c], pulls[c]);
+    for (size_t c = 0; c < poses.poses.size() && status == MappingStatus::kOk; ++c) {
+      TendonPulls pulls{};
+      status = tendonPulls(mapping, robot.core, poses.poses[c], pulls);
+      for (int i = 0; i < robot.segmentCount(); ++i)
+        for (int k = 0; k < width; ++k)
+          *p++ = k < robot.core.segments[i].tendon_count ? pulls.pull_mm[i][k] : kNaN;
     }
   }
-  if (status != MappingStatus::kOk) {
-    throw py::value_error(std::string("the ") + mappingName(mapping) +
-                          " mapping cannot drive this robot (" +
-                          (status == MappingStatus::kUnequalTendonCounts
-                               ? "it needs the same tendon layout in every segment"
-                               : "unsupported geometry") +
-                          ")");
-  }
-  return pulls;
+  if (status != MappingStatus::kOk) mappingFailed(mapping, status);
+  return out;
 }
 
 const char* kPoseArgs =
@@ -289,9 +315,7 @@ void bindRobot(py::module_& m) {
           [](const RobotDescription& r, const py::object& t1d, const py::object& t2d,
              const py::object& t1r, const py::object& t2r, const py::object& mapping, bool clamp) {
             const PoseBatch poses = readPoses(r, t1d, t2d, t1r, t2r, true, clamp);
-            const std::vector<TendonPulls> pulls = mapPoses(r, poses, readMapping(r, mapping));
-            return table<double>(r.core, poses.shape, pulls.size(), kNaN,
-                                 [&](size_t c, int i, int k) { return pulls[c].pull_mm[i][k]; });
+            return mapPoses(r, poses, readMapping(r, mapping));
           },
           py::arg("theta1_deg") = py::none(), py::arg("theta2_deg") = py::none(), py::kw_only(),
           py::arg("theta1_rad") = py::none(), py::arg("theta2_rad") = py::none(),
@@ -307,7 +331,15 @@ void bindRobot(py::module_& m) {
           [](const RobotDescription& r, const py::object& t1d, const py::object& t2d,
              const py::object& t1r, const py::object& t2r, const py::object& mapping, bool clamp) {
             const PoseBatch poses = readPoses(r, t1d, t2d, t1r, t2r, true, clamp);
-            return commandsOf(r.core, poses.shape, mapPoses(r, poses, readMapping(r, mapping)));
+            const Mapping m = readMapping(r, mapping);
+            MappingStatus status = MappingStatus::kOk;
+            ServoCommands out =
+                commandsOf(r.core, poses.shape, poses.poses.size(), [&](size_t c, TendonPulls& p) {
+                  status = tendonPulls(m, r.core, poses.poses[c], p);
+                  return status == MappingStatus::kOk;
+                });
+            if (status != MappingStatus::kOk) mappingFailed(m, status);
+            return out;
           },
           py::arg("theta1_deg") = py::none(), py::arg("theta2_deg") = py::none(), py::kw_only(),
           py::arg("theta1_rad") = py::none(), py::arg("theta2_rad") = py::none(),
@@ -323,12 +355,12 @@ void bindRobot(py::module_& m) {
             std::vector<py::ssize_t> shape;
             const std::vector<mechanics::TendonValues> v =
                 readTendonValues(r.core, pull_mm, "pull_mm", shape);
-            std::vector<TendonPulls> pulls(v.size());
-            for (size_t c = 0; c < v.size(); ++c)
+            return commandsOf(r.core, shape, v.size(), [&](size_t c, TendonPulls& p) {
               for (int i = 0; i < r.segmentCount(); ++i)
                 for (int k = 0; k < r.core.segments[i].tendon_count; ++k)
-                  pulls[c].pull_mm[i][k] = static_cast<float>(v[c](i, k));
-            return commandsOf(r.core, shape, pulls);
+                  p.pull_mm[i][k] = static_cast<float>(v[c](i, k));
+              return true;
+            });
           },
           py::arg("pull_mm"),
           "Servo commands for tendon pulls given directly (mm, (..., segments, tendons) or "

@@ -7,7 +7,11 @@ import subprocess
 import pytest
 
 import endo
-from endo import _build_paths
+
+try:  # the build tree's paths; an installed module has none (then $ENDO_CLI, $ENDO_TWIN)
+    from endo import _build_paths
+except ImportError:
+    _build_paths = None
 
 
 @pytest.fixture(scope="session")
@@ -18,8 +22,8 @@ def robot():
 @pytest.fixture(scope="session")
 def cli():
     """Runs build/endo with arguments; returns (exit code, stdout, stderr)."""
-    path = os.environ.get("ENDO_CLI") or _build_paths.ENDO_CLI
-    if not os.access(path, os.X_OK):
+    path = os.environ.get("ENDO_CLI") or (_build_paths.ENDO_CLI if _build_paths else "")
+    if not path or not os.access(path, os.X_OK):
         pytest.skip(f"the endo tool is not built ({path})")
 
     def run(*args):

@@ -83,5 +83,6 @@ def test_batched_fk_releases_the_gil(robot):
 
 
 def test_version_matches_the_project():
-    cmake = (pathlib.Path(endo._build_paths.SOURCE_DIR) / "CMakeLists.txt").read_text()
+    source = pathlib.Path(endo.default_robot_path()).parent.parent
+    cmake = (source / "CMakeLists.txt").read_text()
     assert f"VERSION {endo.__version__}" in cmake
