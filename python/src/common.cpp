@@ -178,7 +178,7 @@ py::array_t<double> tendonArray(const RobotConfig& robot, const mechanics::Tendo
 }
 
 void writeFrame(const host::Frame& frame, double* out) {
-  const Eigen::Matrix4d m = frame.matrix();
+  const Eigen::Matrix4d& m = frame.matrix();
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) out[4 * r + c] = m(r, c);
 }
@@ -207,7 +207,7 @@ Eigen::Vector3d readVector3(const py::object& value, const char* what) {
   if (!a || a.ndim() != 1 || a.size() != 3) {
     throw py::value_error(std::string(what) + " takes 3 values (x, y, z)");
   }
-  const Eigen::Vector3d v(a.at(0), a.at(1), a.at(2));
+  Eigen::Vector3d v(a.at(0), a.at(1), a.at(2));
   if (!v.allFinite()) throw py::value_error(std::string(what) + ": values must be finite");
   return v;
 }

@@ -93,6 +93,7 @@ std::vector<double> flatPose(int segments, const std::vector<double>& theta1_deg
                           (segments > 0 ? " (" + std::to_string(segments) + ")" : std::string()));
   }
   std::vector<double> flat;
+  flat.reserve(2 * theta1_deg.size());
   for (size_t i = 0; i < theta1_deg.size(); ++i) {
     if (!std::isfinite(theta1_deg[i]) || !std::isfinite(theta2_deg[i]))
       throw py::value_error("pose: values must be finite");
@@ -204,6 +205,8 @@ void bindDevice(py::module_& m) {
             if (values.empty() || values.size() % 2)
               throw host::DeviceError(d.path() + ": unexpected answer to `pose`: `" + data + "`");
             std::vector<double> t1, t2;
+            t1.reserve(values.size() / 2);
+            t2.reserve(values.size() / 2);
             for (size_t i = 0; i < values.size(); i += 2) {
               t1.push_back(values[i]);
               t2.push_back(values[i + 1]);

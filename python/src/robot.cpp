@@ -221,8 +221,8 @@ void bindRobot(py::module_& m) {
       .def_property_readonly(
           "tendon_counts",
           [](const RobotDescription& r) {
-            std::vector<int> n;
-            for (int i = 0; i < r.segmentCount(); ++i) n.push_back(r.core.segments[i].tendon_count);
+            std::vector<int> n(static_cast<size_t>(r.segmentCount()));
+            for (int i = 0; i < r.segmentCount(); ++i) n[i] = r.core.segments[i].tendon_count;
             return n;
           },
           "tendons per segment, base first")
@@ -245,9 +245,9 @@ void bindRobot(py::module_& m) {
           "largest theta2 of each segment, deg")
       .def_property_readonly("disc_counts",
                              [](const RobotDescription& r) {
-                               std::vector<int> n;
+                               std::vector<int> n(static_cast<size_t>(r.segmentCount()));
                                for (int i = 0; i < r.segmentCount(); ++i)
-                                 n.push_back(r.core.segments[i].disc_count);
+                                 n[i] = r.core.segments[i].disc_count;
                                return n;
                              })
       .def_property_readonly(
