@@ -84,7 +84,8 @@ endforeach()
 # CMake build (minutes), so label `slow` (ctest -L slow), outside the default suite.
 add_test(NAME python_pip_install
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.sh ${Python_EXECUTABLE}
-                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/pip-install $<TARGET_FILE:endo>)
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/pip-install $<TARGET_FILE:endo>
+                 ${twin_binary} ${twin_firmware})
 set_tests_properties(python_pip_install PROPERTIES LABELS "python;slow" TIMEOUT 3600)
 # The example notebook-style script (examples/python): run so that it cannot rot.
 if(EXISTS ${PROJECT_SOURCE_DIR}/examples/python/endo_tour.py)

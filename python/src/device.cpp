@@ -18,6 +18,7 @@ using host::MoveReply;
 using host::ProtocolClient;
 using host::SerialPort;
 
+/// Two decimals, for the objects' repr (protocol lines use host::formatNumber).
 std::string number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.2f", v);
@@ -217,8 +218,8 @@ void bindDevice(py::module_& m) {
       .def(
           "segment",
           [](Device& d, int index, double theta1_deg, double theta2_deg) {
-            return d.move("segment " + std::to_string(index) + " " + number(theta1_deg) + " " +
-                          number(theta2_deg));
+            return d.move("segment " + std::to_string(index) + " " +
+                          host::formatNumber(theta1_deg) + " " + host::formatNumber(theta2_deg));
           },
           py::arg("index"), py::arg("theta1_deg"), py::arg("theta2_deg"),
           "`segment I T1 T2`: one segment (from 0 at the base); the others keep theirs.")
@@ -234,7 +235,7 @@ void bindDevice(py::module_& m) {
               return py::cast(s);
             }
             return py::cast(d.move("servo " + std::to_string(channel) + " " +
-                                   number(angle_deg.cast<double>())));
+                                   host::formatNumber(angle_deg.cast<double>())));
           },
           py::arg("channel"), py::arg("angle_deg") = py::none(),
           "`servo CH`: the endo.ServoReading; `servo CH A`: a raw angle (deg), refused outside "
@@ -255,7 +256,7 @@ void bindDevice(py::module_& m) {
               if (arg != "open" && arg != "close")
                 throw py::value_error("gripper: 'open', 'close' or an angle in deg");
             } else {
-              arg = number(what.cast<double>());
+              arg = host::formatNumber(what.cast<double>());
             }
             return py::cast(d.move("gripper " + arg));
           },

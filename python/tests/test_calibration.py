@@ -17,7 +17,7 @@ def synthetic_csv(robot, truth, path, rows=60, seed=4):
     rng = np.random.default_rng(seed)
     t1 = rng.uniform(0, 360, (rows, 3))
     t2 = rng.uniform(5, 60, (rows, 3))
-    header = [f"theta{a}_deg_{s}" for s in (1, 2, 3) for a in (1, 2)]
+    header = [f"theta{a}_deg_{s}" for s in (0, 1, 2) for a in (1, 2)]  # segments from 0
     cols = np.stack([t1, t2], axis=2).reshape(rows, 6)
     blank = path.with_suffix(".blank.csv")
     lines = [",".join(header + ["tip_x_mm", "tip_y_mm", "tip_z_mm"])]
