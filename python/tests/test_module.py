@@ -68,8 +68,8 @@ def test_batched_fk_releases_the_gil(robot):
     done = threading.Event()
 
     def work():
-        robot.tip_positions(t1, t2)
-        robot.tip_positions(t1, t2)
+        for _ in range(4):  # about 0.5 s inside C++
+            robot.tip_positions(t1, t2)
         done.set()
 
     worker = threading.Thread(target=work)
@@ -78,8 +78,9 @@ def test_batched_fk_releases_the_gil(robot):
         ticks.append(time.perf_counter())
         time.sleep(0.001)
     worker.join()
-    # The main thread kept running while the worker was inside the C++ calls.
-    assert len(ticks) >= 20
+    # The main thread kept running while the worker was inside the C++ calls (holding the GIL,
+    # it would get one tick between calls: at most 5).
+    assert len(ticks) >= 15
 
 
 def test_version_matches_the_project():
