@@ -63,6 +63,7 @@ std::vector<host::ShapeModel> readModels(const py::object& models) {
     names = models.cast<std::vector<std::string>>();
   }
   std::vector<host::ShapeModel> out;
+  out.reserve(names.size());
   for (const std::string& n : names) out.push_back(readModel(n));
   if (out.empty()) throw py::value_error("give at least one model");
   return out;

@@ -57,24 +57,26 @@ void bindErrors(py::module_& m) {
   e.timeout = newError(m, "DeviceTimeoutError", e.serial, 4,
                        "No reply, or an incomplete one, within the timeout.");
 
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const host::DescriptionError& x) {
-      setError(errors().robot_file, x.what());
-    } catch (const host::calibration::DatasetError& x) {
-      setError(errors().dataset, x.what());
-    } catch (const host::DeviceError& x) {
-      setError(errors().device, x.what());
-    } catch (const host::SerialError& x) {
-      using Kind = host::SerialError::Kind;
-      const Kind k = x.kind();
-      setError(k == Kind::kOpen                            ? errors().open
-               : k == Kind::kTimeout || k == Kind::kSilent ? errors().timeout
-                                                           : errors().disconnected,
-               x.what());
-    }
-  });
+  // pybind11 takes a void (*)(std::exception_ptr): the parameter is by value on purpose.
+  py::register_exception_translator(
+      [](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
+        try {
+          if (p) std::rethrow_exception(p);
+        } catch (const host::DescriptionError& x) {
+          setError(errors().robot_file, x.what());
+        } catch (const host::calibration::DatasetError& x) {
+          setError(errors().dataset, x.what());
+        } catch (const host::DeviceError& x) {
+          setError(errors().device, x.what());
+        } catch (const host::SerialError& x) {
+          using Kind = host::SerialError::Kind;
+          const Kind k = x.kind();
+          setError(k == Kind::kOpen                            ? errors().open
+                   : k == Kind::kTimeout || k == Kind::kSilent ? errors().timeout
+                                                               : errors().disconnected,
+                   x.what());
+        }
+      });
 }
 
 }  // namespace endo::python
