@@ -47,9 +47,10 @@ void bindErrors(py::module_& m) {
   e.solve = newError(m, "SolveError", e.error, 1,
                      "A model did not give an answer (a Cosserat solve that did not converge, an "
                      "IK target the solver could not decide). `result` holds what it returned.");
-  e.device = newError(m, "DeviceError", e.error, 1,
-                      "The robot answered 'error: ...', a reply was corrupted or out of "
-                      "sequence, or a move did not finish. `reason` is the firmware's reason.");
+  e.device =
+      newError(m, "DeviceError", e.error, 1,
+               "The robot answered 'error: ...', a reply was corrupted or out of "
+               "sequence, or a move did not finish; the message quotes the firmware's reason.");
   e.serial = newError(m, "SerialError", e.error, 3, "The serial link failed.");
   e.open = newError(m, "SerialOpenError", e.serial, 5, "The serial port could not be opened.");
   e.disconnected = newError(m, "DisconnectedError", e.serial, 3,
