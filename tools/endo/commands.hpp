@@ -21,5 +21,6 @@ void addPredictCommand(CLI::App& app);    // cmd_predict.cpp
 void addIkCommand(CLI::App& app);         // cmd_ik.cpp
 void addPathCommand(CLI::App& app);       // cmd_path.cpp
 void addMergeCommand(CLI::App& app);      // cmd_merge.cpp
+void addServeCommand(CLI::App& app);      // cmd_serve.cpp
 
 }  // namespace endo::tool

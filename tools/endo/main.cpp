@@ -48,6 +48,7 @@ int run(int argc, char** argv) {
   addIkCommand(app);
   addPathCommand(app);
   addMergeCommand(app);
+  addServeCommand(app);
   // A first word that is neither an option nor a command: say so plainly (CLI11 would only
   // report that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {
