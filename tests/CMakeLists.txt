@@ -188,3 +188,18 @@ file(WRITE ${cal_bad} "${cal_header}\n0,0,0,0,0,0,0,0,0,150\n1,0,30,90,30,180,30
 endo_cli_test(evaluate ARGS evaluate ${cal_good} --model cc --quiet MATCH "cc +all +4 +0")
 endo_cli_test(evaluate_bad_dataset FAIL ARGS evaluate ${cal_bad} MATCH "cal_bad.csv:3:[0-9]+: column 'tip_z_mm': '1x0' is not a number")
 endo_cli_test(calibrate_unknown_group FAIL ARGS calibrate ${cal_good} --fit zeroes MATCH "unknown parameter group 'zeroes'")
+
+# `endo serve` through its HTTP API (tests/serve): the built tool on a free port, cpp-httplib's
+# client, and the twin for --device (skipped when the twin or its firmware is not built).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SERVE_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endo_test_folder(serve endo_host nlohmann_json::nlohmann_json PkgConfig::SERVE_HTTPLIB)
+target_compile_definitions(test_serve PRIVATE ENDO_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_serve endo)
+# The page's script at least parses (node is optional: without it the check is not added).
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME serve_page_js_parses
+    COMMAND ${NODE_EXECUTABLE} --check ${PROJECT_SOURCE_DIR}/tools/endo/web/app.js)
+  set_tests_properties(serve_page_js_parses PROPERTIES LABELS serve)
+endif()

@@ -17,7 +17,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "endo/core/actuation.h"
 #include "endo/core/angles.h"
+#include "endo/host/mechanics/cc_inverse.hpp"
 #include "ik_report.hpp"
 #include "serve_api.hpp"
 #include "serve_robot.hpp"
@@ -101,7 +103,8 @@ class Session {
   }
 
   json ik(const json& body) {
-    requireKnownFields(body, {"to", "direction", "goal", "mapping", "model", "move", "gravity"});
+    requireKnownFields(
+        body, {"to", "direction", "goal", "mapping", "model", "move", "gravity", "teleop"});
     IkArgs args;
     args.model = args_.model;
     auto text = [&](const char* key, std::string& into,
@@ -154,6 +157,7 @@ class Session {
                       {"move", move}};
     if (!args.mapping.empty()) pose_body["mapping"] = args.mapping;
     if (args.model == "cosserat") pose_body["gravity"] = !args.no_gravity;
+    if (body.contains("teleop")) pose_body["teleop"] = body["teleop"];
     for (int i = 0; i < robot_.segmentCount(); ++i) {
       pose_body["theta1_deg"].push_back(result.pose.theta1_rad[i] * kDegPerRad);
       // The solver's bend lies within the bounds; rounding may leave it a hair outside.
@@ -194,11 +198,39 @@ class Session {
 
   json state() {
     json s = device_.state();
+    s["live"] = liveShape(s);
     std::lock_guard<std::mutex> lock(mutex_);
     s["teleop"] = teleop_;
     s["deadman_stops"] = deadman_stops_;
     s["model"] = args_.model;
     return s;
+  }
+
+  /// The shape the servos' present angles make (read back from the device, or simulated):
+  /// their pulls, the constant-curvature configuration they mean (ccPoseFromDisplacements),
+  /// its backbone and tip. Null when the robot is relaxed.
+  json liveShape(const json& state) const {
+    if (!state.contains("servos") || state.value("state", "") == "relaxed") return nullptr;
+    host::mechanics::TendonValues pulls;
+    for (const json& servo : state["servos"]) {
+      const int i = servo["segment"].get<int>(), k = servo["tendon"].get<int>();
+      pulls(i, k) = servoAngleToPull_mm(robot_.core.segments[i].tendons[k].servo,
+                                        servo["angle_deg"].get<float>());
+    }
+    const Pose pose = host::mechanics::ccPoseFromDisplacements(robot_, pulls).pose;
+    json backbone = json::array();
+    for (const Eigen::Vector3d& p : host::backbonePolyline(robot_.core, pose, 8))
+      backbone.push_back({p.x(), p.y(), p.z()});
+    const Eigen::Vector3d tip = host::tipFrame(robot_.core, pose).translation();
+    json t1 = json::array(), t2 = json::array();
+    for (int i = 0; i < robot_.segmentCount(); ++i) {
+      t1.push_back(pose.theta1_rad[i] * kDegPerRad);
+      t2.push_back(pose.theta2_rad[i] * kDegPerRad);
+    }
+    return {{"theta1_deg", t1},
+            {"theta2_deg", t2},
+            {"tip_mm", {tip.x(), tip.y(), tip.z()}},
+            {"backbone_mm", backbone}};
   }
 
  private:
