@@ -9,8 +9,8 @@ packages=(
   build-essential cmake pkg-config ninja-build
   libgtest-dev libgmock-dev libbenchmark-dev
   libeigen3-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libcairo2-dev libceres-dev libqhull-dev
-  # endo serve: HTTP server and the page's 3D view
-  libcpp-httplib-dev libjs-three
+  # endo serve: HTTP server, the page's 3D view, the browser its test loads the page in
+  libcpp-httplib-dev libjs-three chromium
   # firmware: avr-gcc 5.4, avr-libc and Debian's Arduino AVR core (Wire, EEPROM)
   gcc-avr binutils-avr avr-libc arduino-core-avr
   # digital twin

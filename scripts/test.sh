@@ -21,8 +21,10 @@ if [ "${ENDO_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== tests under ASan + UBSan =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
-    ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "lint|slow" \
+    ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "lint|slow|browser" \
     -E '^(Fit\.|CosseratRoundTrip\.|CosseratModel\.PaperMappingWorkspaceMotionsAllConverge$)'
+  # browser: the page check drives headless Chromium (software WebGL), nothing of ours to
+  # sanitize that test_serve does not already run.
   # The calibration fits (Fit.*), the Cosserat IK round trip and the workspace-convergence test
   # (hundreds to thousands of Cosserat solves) take seconds optimized but many minutes
   # unoptimized under ASan: they run in the first pass only; every other test of their

@@ -203,3 +203,11 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} --check ${PROJECT_SOURCE_DIR}/tools/endo/web/app.js)
   set_tests_properties(serve_page_js_parses PROPERTIES LABELS serve)
 endif()
+# ... and loads in headless Chromium: no script error, a slider move reaches the robot, stop
+# holds it, the 3D canvas is not blank (label browser: outside the sanitizer pass).
+if(NODE_EXECUTABLE)
+  add_test(NAME serve_page_in_browser
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/serve/page_check.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(serve_page_in_browser PROPERTIES LABELS "serve;browser" SKIP_RETURN_CODE 77
+    TIMEOUT 120)
+endif()
