@@ -6,11 +6,17 @@
 # servos read back. Writes out/workspace/workspace.csv, device.csv and workspace.png.
 # Usage: scripts/run.sh [extra `endo workspace` options]
 #        scripts/run.sh --offline [extra options]   # the exploration in simulation only, no twin
+#        scripts/run.sh --serve [extra `endo serve` options]   # the twin and `endo serve` on it:
+#                                 open http://127.0.0.1:8080/ (docs/serve.md); Ctrl-C stops both
 set -euo pipefail
 cd "$(dirname "$0")/.."
 offline=0
+serve=0
 if [ "${1:-}" = "--offline" ]; then
   offline=1
+  shift
+elif [ "${1:-}" = "--serve" ]; then
+  serve=1
   shift
 fi
 scripts/bootstrap.sh
@@ -44,6 +50,11 @@ for _ in $(seq 200); do
 done
 [ -e "$link" ] || { echo "run.sh: endo-twin did not create $link in 10 s" >&2; cat out/endo-twin.log >&2; exit 1; }
 echo "digital twin: $elf on $(readlink "$link") (link $link, log out/endo-twin.log)"
+if [ "$serve" = 1 ]; then
+  # Not exec: the EXIT trap stops the twin when the server ends (Ctrl-C reaches both).
+  build/endo serve --device "$link" "$@" || exit $?
+  exit 0
+fi
 build/endo design
 echo
 status=0

@@ -47,8 +47,8 @@ function textSprite(text, size) {
   c.width = 128;
   c.height = 64;
   const ctx = c.getContext('2d');
-  ctx.fillStyle = '#9aa3b2';
-  ctx.font = '28px sans-serif';
+  ctx.fillStyle = '#c3cad6';
+  ctx.font = 'bold 34px sans-serif';
   ctx.textAlign = 'center';
   ctx.fillText(text, 64, 40);
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false }));
@@ -67,10 +67,10 @@ function buildEnvironment(extent) {
   scene.add(plane);
   for (let v = -half; v <= half; v += step) {
     if (v === 0) continue;
-    const sx = textSprite(`${v}`, step * 0.6);
+    const sx = textSprite(`${v}`, step * 0.9);
     sx.position.set(v, -half - step * 0.3, 0);
     scene.add(sx);
-    const sy = textSprite(`${v}`, step * 0.6);
+    const sy = textSprite(`${v}`, step * 0.9);
     sy.position.set(-half - step * 0.3, v, 0);
     scene.add(sy);
   }
@@ -107,14 +107,14 @@ function line(points, color, width, dashed) {
 }
 
 // A disc: a cylinder whose top face is the disc frame the server sent.
-function discMesh(disc, color, opacity) {
+function discMesh(disc, color, opacity, wireframe) {
   const seg = robot.segments[disc.segment];
   const radius = (seg.disc_diameter_mm || 15) / 2;
   const h = seg.disc_height_mm;
   const geometry = new THREE.CylinderGeometry(radius, radius, h, 32);
   geometry.rotateX(Math.PI / 2);  // cylinder axis Y -> disc axis Z
   geometry.translate(0, 0, -h / 2);
-  const material = new THREE.MeshLambertMaterial({ color, transparent: opacity < 1, opacity, wireframe: opacity < 1 });
+  const material = new THREE.MeshLambertMaterial({ color, transparent: opacity < 1, opacity, wireframe, depthWrite: opacity >= 1 });
   const mesh = new THREE.Mesh(geometry, material);
   const r = disc.rotation;
   const p = disc.position_mm;
@@ -143,14 +143,13 @@ function gripperMesh(tip, angleDeg, color) {
   return g;
 }
 
-function drawShape(group, shape, color, opacity, withTendons) {
+function drawShape(group, shape, color, opacity, wireframe) {
   clearGroup(group);
   if (!shape || !shape.discs) return;
-  shape.discs.forEach((d) => group.add(discMesh(d, color, opacity)));
-  group.add(line(shape.arc_mm || shape.backbone_mm, color, 2, opacity < 1));
-  if (withTendons) {
-    shape.tendons.forEach((t) => group.add(line(t.path_mm, SEGMENT_TENDON_COLORS[t.segment % SEGMENT_TENDON_COLORS.length], 1, false)));
-  }
+  shape.discs.forEach((d) => group.add(discMesh(d, color, opacity, wireframe)));
+  group.add(line(shape.arc_mm || shape.backbone_mm, color, 2, wireframe));
+  // Every tendon, coloured by the segment it ends at (discs are see-through to show them).
+  shape.tendons.forEach((t) => group.add(line(t.path_mm, SEGMENT_TENDON_COLORS[t.segment % SEGMENT_TENDON_COLORS.length], 1, wireframe)));
   if (robot.gripper && lastState && lastState.gripper) group.add(gripperMesh(shape.tip, lastState.gripper.angle_deg, color));
 }
 
@@ -293,8 +292,8 @@ async function sendPose(move, extra) {
 
 function showShape(answer) {
   lastShape = answer;
-  drawShape(groups.commanded, answer.commanded, COLORS.commanded, 1, true);
-  drawShape(groups.predicted, answer.predicted.ok ? answer.predicted : null, COLORS.predicted, 0.6, true);
+  drawShape(groups.commanded, answer.commanded, COLORS.commanded, 0.45, false);
+  drawShape(groups.predicted, answer.predicted.ok ? answer.predicted : null, COLORS.predicted, 0.5, true);
   $('legend-model').textContent = answer.predicted.model + (answer.predicted.gravity ? ' + gravity' : '');
   const clamped = [];
   answer.segments.forEach((s) => s.tendons.forEach((t) => {
