@@ -464,6 +464,16 @@ TEST_F(Serve, DeviceReadBackArrivesInTheState) {
   EXPECT_EQ(s["i2c_errors"].get<long>(), 0);
   post("/api/stop", json::object());
   post("/api/relax", json::object());
+  // The device goes away: the state says so, commands answer 503, the server stays up.
+  twin.stop();
+  bool lost = false;
+  for (int i = 0; i < 100 && !lost; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    lost = !get("/api/state")["connected"].get<bool>();
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_FALSE(get("/api/state")["error"].get<std::string>().empty());
+  post("/api/pose", {{"theta1_deg", t1}, {"theta2_deg", t2}}, 503);
 }
 
 }  // namespace

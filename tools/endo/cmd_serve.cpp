@@ -303,6 +303,7 @@ void runServe(const ServeArgs& args) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGUSR1);  // the server's own wake-up of the signal thread at the end
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
@@ -488,7 +489,7 @@ void runServe(const ServeArgs& args) {
   server.listen_after_bind();
   stopping = true;
   // listen_after_bind() also returns on its own (a socket error): wake the signal thread.
-  pthread_kill(signal_thread.native_handle(), SIGTERM);
+  pthread_kill(signal_thread.native_handle(), SIGUSR1);
   signal_thread.join();
   poller.join();
   std::printf("endo serve: stopped\n");

@@ -52,7 +52,7 @@ constexpr double kFirstMoveSpeed_deg_per_s = 20;
 // The firmware's default speed limit (src/endo/core/controller.h).
 constexpr double kDefaultSpeed_deg_per_s = 60;
 
-class SimulatedRobot : public ServeRobot {
+class SimulatedRobot final : public ServeRobot {
  public:
   explicit SimulatedRobot(const host::RobotDescription& robot) : robot_(robot) {
     mapping_ = parseMapping(robot.default_mapping);
@@ -207,7 +207,7 @@ class SimulatedRobot : public ServeRobot {
 
 /// The device: every line through one ProtocolClient under one mutex (one writer); poll()
 /// reads `status`, every tendon servo and the gripper back into the snapshot state() returns.
-class DeviceRobot : public ServeRobot {
+class DeviceRobot final : public ServeRobot {
  public:
   DeviceRobot(const host::RobotDescription& robot, const std::string& port, int timeout_ms)
       : robot_(robot), port_name_(port), port_(host::SerialPort::open(port)) {
@@ -221,7 +221,7 @@ class DeviceRobot : public ServeRobot {
                               " segments, the robot file has " +
                               std::to_string(robot.segmentCount()));
     firmware_ = caps.line;
-    poll();
+    DeviceRobot::poll();  // the first state before the server answers anyone
   }
 
   MoveAnswer pose(const Pose& pose, Mapping mapping) override {
