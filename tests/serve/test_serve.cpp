@@ -25,6 +25,7 @@
 #include "endo/host/kinematics.hpp"
 #include "endo/host/mechanics/tip_predictor.hpp"
 #include "endo/host/robot_description.hpp"
+#include "endo/host/workspace.hpp"
 
 // After Eigen: <resolv.h>, which httplib.h includes, defines _res, a name in Eigen's headers.
 #include <httplib.h>
@@ -354,6 +355,22 @@ TEST_F(Serve, IkAnswersReachTheTargetByTheLibrarysFk) {
   EXPECT_TRUE(far["ik"].contains("nearest_mm"));
   EXPECT_FALSE(far.contains("moved"));
   EXPECT_EQ(get("/api/state")["state"], "relaxed");
+}
+
+TEST_F(Serve, WorkspaceIsTheLibrarysExploration) {
+  startServer();
+  const json w = get("/api/workspace?model=cc");
+  endo::host::ExplorationOptions options;
+  options.mapping = mapping();
+  endo::host::WorkspaceStats stats;
+  const auto samples = endo::host::exploreWorkspace(desc, options, &stats);
+  EXPECT_EQ(w["reached"].get<int>(), stats.reached);
+  ASSERT_EQ(w["points_mm"].size(), samples.size());
+  for (size_t n = 0; n < samples.size(); n += 97)
+    EXPECT_LT((vec(w["points_mm"][n]) - samples[n].tip_mm).norm(), 1e-9) << n;
+  EXPECT_NE(get("/api/workspace?colour=red", 400)["error"].get<std::string>().find("colour"),
+            std::string::npos);
+  get("/api/workspace?model=fem", 400);
 }
 
 TEST_F(Serve, SimulatedMoveStopAndRelax) {

@@ -196,6 +196,40 @@ class Session {
     return true;
   }
 
+  /// The workspace of `endo workspace` (the paper's exploration) for a model and mapping: the
+  /// tip of every motion kept, computed once per pair and kept.
+  json workspace(const httplib::Request& req) {
+    for (const auto& param : req.params)
+      if (param.first != "model" && param.first != "mapping")
+        throw ApiError(400, "unknown parameter \"" + param.first + "\" (known: model, mapping)");
+    const std::string model = req.has_param("model") ? req.get_param_value("model") : "cc";
+    const std::string mapping =
+        req.has_param("mapping") ? req.get_param_value("mapping") : robot_.default_mapping;
+    if (model != "cc" && model != "pcc" && model != "cosserat")
+      throw ApiError(400, "model must be cc, pcc or cosserat");
+    if (mapping != "paper" && mapping != "cc") throw ApiError(400, "mapping must be paper or cc");
+    std::lock_guard<std::mutex> lock(workspace_mutex_);
+    json& cached = workspaces_[model + "/" + mapping];
+    if (cached.is_null()) {
+      host::ExplorationOptions options;
+      options.model = parseShapeModel(model);
+      options.mapping = parseMapping(mapping);
+      host::WorkspaceStats stats;
+      const std::vector<host::WorkspaceSample> samples =
+          host::exploreWorkspace(robot_, options, &stats);
+      json points = json::array();
+      for (const host::WorkspaceSample& sample : samples)
+        points.push_back({sample.tip_mm.x(), sample.tip_mm.y(), sample.tip_mm.z()});
+      cached = {{"model", model},
+                {"mapping", mapping},
+                {"composed", stats.composed},
+                {"reached", stats.reached},
+                {"failed_solves", stats.failed_solves},
+                {"points_mm", points}};
+    }
+    return cached;
+  }
+
   json state() {
     json s = device_.state();
     s["live"] = liveShape(s);
@@ -262,6 +296,8 @@ class Session {
   bool teleop_ = false;
   Clock::time_point last_teleop_{};
   long deadman_stops_ = 0;
+  std::mutex workspace_mutex_;
+  std::map<std::string, json> workspaces_;
 };
 
 json errorJson(const std::string& message) { return {{"error", message}}; }
@@ -354,6 +390,8 @@ void runServe(const ServeArgs& args) {
                j["deadman_ms"] = args.deadman_ms;
                return j;
              }));
+  server.Get("/api/workspace",
+             api([&](const httplib::Request& req) { return session.workspace(req); }));
   server.Get("/api/state", api([&](const httplib::Request&) { return session.state(); }));
   server.Post("/api/pose",
               api([&](const httplib::Request& req) { return session.pose(parseBody(req.body)); }));

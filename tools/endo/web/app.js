@@ -334,6 +334,22 @@ $('grip-close').addEventListener('click', () => api('POST', '/api/gripper', { ac
 $('grip').addEventListener('change', () => api('POST', '/api/gripper', { angle_deg: Number($('grip').value) }).catch((e) => showMessage(e.message)));
 $('speed').addEventListener('input', () => { $('speed-value').textContent = $('speed').value; });
 $('speed').addEventListener('change', () => api('POST', '/api/speed', { deg_per_s: Number($('speed').value) }).catch((e) => showMessage(e.message)));
+// The workspace of the paper's exploration as a point cloud, for the selected model/mapping.
+const workspaceGroup = new THREE.Group();
+scene.add(workspaceGroup);
+async function showWorkspace() {
+  clearGroup(workspaceGroup);
+  if (!$('workspace').checked) return;
+  try {
+    const w = await api('GET', `/api/workspace?model=${$('model').value}&mapping=${$('mapping').value}`);
+    const geometry = new THREE.BufferGeometry().setFromPoints(w.points_mm.map((p) => new THREE.Vector3(p[0], p[1], p[2])));
+    workspaceGroup.add(new THREE.Points(geometry, new THREE.PointsMaterial({ color: 0x9a7bff, size: 2 })));
+  } catch (e) {
+    showMessage(e.message);
+  }
+}
+$('workspace').addEventListener('change', showWorkspace);
+['mapping', 'model'].forEach((id) => $(id).addEventListener('change', showWorkspace));
 ['mapping', 'model', 'gravity'].forEach((id) => $(id).addEventListener('change', () => sendPose(false)));
 
 function stop() {
