@@ -362,9 +362,10 @@ TEST_F(Serve, WorkspaceIsTheLibrarysExploration) {
   const json w = get("/api/workspace?model=cc");
   endo::host::ExplorationOptions options;
   options.mapping = mapping();
-  endo::host::WorkspaceStats stats;
-  const auto samples = endo::host::exploreWorkspace(desc, options, &stats);
-  EXPECT_EQ(w["reached"].get<int>(), stats.reached);
+  const auto samples = endo::host::exploreWorkspace(desc, options, nullptr);
+  EXPECT_EQ(w["composed"].get<long>(), endo::host::explorationSize(desc.core, options));
+  EXPECT_EQ(w["reached"].get<size_t>(), samples.size());
+  EXPECT_GT(samples.size(), 0u);
   ASSERT_EQ(w["points_mm"].size(), samples.size());
   for (size_t n = 0; n < samples.size(); n += 97)
     EXPECT_LT((vec(w["points_mm"][n]) - samples[n].tip_mm).norm(), 1e-9) << n;

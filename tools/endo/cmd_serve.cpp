@@ -214,9 +214,11 @@ class Session {
       host::ExplorationOptions options;
       options.model = parseShapeModel(model);
       options.mapping = parseMapping(mapping);
-      host::WorkspaceStats stats;
+      host::WorkspaceStats counted;
       const std::vector<host::WorkspaceSample> samples =
-          host::exploreWorkspace(robot_, options, &stats);
+          host::exploreWorkspace(robot_, options, &counted);
+      const host::WorkspaceStats stats =
+          host::summarize(robot_, samples, host::explorationSize(robot_.core, options), counted);
       json points = json::array();
       for (const host::WorkspaceSample& sample : samples)
         points.push_back({sample.tip_mm.x(), sample.tip_mm.y(), sample.tip_mm.z()});
