@@ -22,5 +22,6 @@ void addIkCommand(CLI::App& app);         // cmd_ik.cpp
 void addPathCommand(CLI::App& app);       // cmd_path.cpp
 void addMergeCommand(CLI::App& app);      // cmd_merge.cpp
 void addRecordCommand(CLI::App& app);     // cmd_record.cpp
+void addServeCommand(CLI::App& app);      // cmd_serve.cpp
 
 }  // namespace endo::tool
