@@ -25,3 +25,7 @@ target_include_directories(endo_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(endo_host PUBLIC endo_description endo_core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::CAIRO tomlplusplus::tomlplusplus Qhull::qhull_r Ceres::ceres)
 target_compile_definitions(endo_host PRIVATE ENDO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Cosserat shooting integration runs on dual numbers (ceres::Jet) for its exact Jacobian:
+# at -O2 GCC leaves the Jet operators out of line, which costs a factor of about 2 there.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/mechanics/cosserat_shooting.cpp
+  PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

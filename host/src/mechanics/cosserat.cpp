@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "cosserat_internal.hpp"
 
@@ -129,31 +130,66 @@ bool slackColumn(const Problem& pb, const Eigen::VectorXd& x, const Eigen::Vecto
   return pb.displacement && x(3 + i) == 0.0 && pb.cmd_length_mm[i] - F(3 + i) > 1e-6;
 }
 
-// Forward differences of the shooting map, column by column (columns of slack tendons keep
-// their previous value, or zero).
-bool fdJacobian(const Problem& pb, const Eigen::VectorXd& x, const Eigen::VectorXd& F,
-                Eigen::MatrixXd& JF, int& integrations) {
+// The exact Jacobian of the shooting map, columns `cols` (indices into the unknowns), by
+// forward-mode dual numbers through the same integration (detail::shootJet), kJetWidth columns
+// a pass. With `tip` also the derivatives of the tip position and axis (6 rows), same columns.
+// Other columns of JF are left as they are.
+bool jetColumns(const Problem& pb, const Eigen::VectorXd& x, const std::vector<int>& cols,
+                Eigen::MatrixXd& JF, Eigen::Matrix<double, 6, Eigen::Dynamic>* tip,
+                int& integrations) {
+  using detail::Jet;
+  const Model& m = *pb.model;
   const int n = pb.unknowns();
   if (JF.rows() != n || JF.cols() != n) JF = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd xp = x, Fp;
-  ShotOutput shot;
-  for (int j = 0; j < n; ++j) {
-    if (j >= 3 && slackColumn(pb, x, F, j - 3)) continue;
-    const double scale = j < 3 ? pb.model->moment_scale_Nmm : 1.0;
-    const double xj = x(j);
-    const double h = 1e-7 * std::max(scale, std::abs(xj));
-    xp(j) = xj + h;
-    if (!evalF(pb, xp, Fp, shot, integrations)) {
-      // One-sided failure (e.g. at a stability limit): try the other side.
-      xp(j) = xj - h;
-      if (!evalF(pb, xp, Fp, shot, integrations)) return false;
-      JF.col(j) = (F - Fp) / h;
-    } else {
-      JF.col(j) = (Fp - F) / h;
+  if (tip) tip->setZero(6, n);
+  std::array<Jet, kMaxTotalTendons> tau{};
+  detail::ShotOutputT<Jet> shot;
+  for (size_t begin = 0; begin < cols.size(); begin += detail::kJetWidth) {
+    const size_t end = std::min(cols.size(), begin + detail::kJetWidth);
+    Eigen::Matrix<Jet, 3, 1> moment;
+    for (int k = 0; k < 3; ++k) moment(k) = Jet(x(k));
+    for (int i = 0; i < m.tendon_count; ++i)
+      tau[i] = Jet(pb.displacement ? x(3 + i) : pb.tau_fixed[i]);
+    for (size_t c = begin; c < end; ++c) {
+      const int j = cols[c];
+      const int slot = static_cast<int>(c - begin);
+      if (j < 3) {
+        moment(j).v(slot) = 1.0;
+      } else {
+        tau[j - 3].v(slot) = 1.0;
+      }
     }
-    xp(j) = xj;
+    ++integrations;
+    if (!detail::shootJet(m, moment, tau.data(), shot)) return false;
+    for (size_t c = begin; c < end; ++c) {
+      const int j = cols[c];
+      const int slot = static_cast<int>(c - begin);
+      for (int k = 0; k < 3; ++k) JF(k, j) = shot.tip_moment_residual_Nmm(k).v(slot);
+      if (pb.displacement) {
+        for (int i = 0; i < m.tendon_count; ++i) {
+          JF(3 + i, j) =
+              shot.length_mm[i].v(slot) - (j == 3 + i ? m.tendons[i].stretch_mm_per_N : 0.0);
+        }
+      }
+      if (tip) {
+        for (int k = 0; k < 3; ++k) {
+          (*tip)(k, j) = shot.tip_position_mm(k).v(slot);
+          (*tip)(3 + k, j) = shot.tip_rotation(k, 2).v(slot);
+        }
+      }
+    }
   }
   return JF.allFinite();
+}
+
+// The Newton matrix's columns: all of them but those of slack tendons (their rows pin them).
+bool exactJacobian(const Problem& pb, const Eigen::VectorXd& x, const Eigen::VectorXd& F,
+                   Eigen::MatrixXd& JF, int& integrations) {
+  std::vector<int> cols;
+  cols.reserve(pb.unknowns());
+  for (int j = 0; j < pb.unknowns(); ++j)
+    if (j < 3 || !slackColumn(pb, x, F, j - 3)) cols.push_back(j);
+  return jetColumns(pb, x, cols, JF, nullptr, integrations);
 }
 
 struct NewtonOutcome {
@@ -177,7 +213,7 @@ double convergenceResidual(const Problem& pb, const Eigen::VectorXd& H, double m
 }
 
 // Damped (semismooth) Newton with Broyden updates of the shooting map's Jacobian and fresh
-// finite-difference Jacobians whenever the quasi-Newton step stops making progress.
+// exact (dual-number) Jacobians whenever the quasi-Newton step stops making progress.
 NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd* warm_jf,
                      const CosseratOptions& options) {
   NewtonOutcome out;
@@ -202,9 +238,9 @@ NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd
   if (warm_jf && warm_jf->rows() == pb.unknowns() && warm_jf->cols() == pb.unknowns()) {
     JF = *warm_jf;
   } else {
-    if (!fdJacobian(pb, x, F, JF, out.integrations)) {
+    if (!exactJacobian(pb, x, F, JF, out.integrations)) {
       out.status = SolveStatus::kIntegrationFailed;
-      out.message = "finite-difference Jacobian failed at the initial guess";
+      out.message = "Jacobian of the shooting map failed at the initial guess";
       return out;
     }
     ++out.jacobians;
@@ -258,8 +294,8 @@ NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd
       }
     }
     if (!accepted) {
-      if (!fdJacobian(pb, x, F, JF, out.integrations)) {
-        out.message = "finite-difference Jacobian failed";
+      if (!exactJacobian(pb, x, F, JF, out.integrations)) {
+        out.message = "Jacobian of the shooting map failed";
         out.x = x;
         out.residual = residual;
         return out;
@@ -282,7 +318,7 @@ NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd
     fresh = false;
     // Slow progress on an updated Jacobian: refresh it before the next step.
     if (!converged && 0.5 * H.squaredNorm() > 0.25 * old_merit) {
-      if (fdJacobian(pb, x, F, JF, out.integrations)) {
+      if (exactJacobian(pb, x, F, JF, out.integrations)) {
         ++out.jacobians;
         fresh = true;
       }
@@ -299,6 +335,80 @@ NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd
         fmt("no convergence in %d iterations (residual %.3g)", options.max_iterations, residual);
   }
   return out;
+}
+
+// d tip / d command at a converged solution, by the implicit function theorem. With the
+// unknowns y = (base moment, tensions of the taut tendons) and G(y) = [tip moment residual;
+// path length - stretch of every taut tendon], the solution satisfies G(y) = [0; rest - q]
+// (displacement drive, q the pulls), so G_y dy/dq = [0; -I] and
+// d tip/dq = tip_y dy/dq; slack tendons (tension 0, positive slack) stay slack under a small
+// change, so their columns are zero: the Jacobian of the active set. Tension drive: the
+// tensions are parameters, G = tip moment residual (3), dM0/dtau = -G_M^-1 G_tau and
+// d tip/dtau = tip_M dM0/dtau + tip_tau. The exact columns also refresh JF (the warm start's).
+bool tipJacobian(const Problem& pb, const Eigen::VectorXd& x, const ShotOutput& shot,
+                 CosseratResult& result, Eigen::MatrixXd& JF, int& integrations) {
+  const Model& m = *pb.model;
+  const int n = pb.unknowns();
+  std::vector<int> taut;  // tendon indices whose columns matter
+  std::vector<int> cols = {0, 1, 2};
+  Problem tension_pb = pb;
+  Eigen::VectorXd xt = x;
+  if (pb.displacement) {
+    for (int i = 0; i < m.tendon_count; ++i) {
+      const double a = std::max(0.0, x(3 + i)) * m.tendons[i].compliance_mm_per_N;
+      const double b =
+          pb.cmd_length_mm[i] - (shot.length_mm[i] - m.tendons[i].stretch_mm_per_N * x(3 + i));
+      // Complementarity holds to the tolerance: the larger of the two is the one not at zero.
+      if (a >= b) {
+        taut.push_back(i);
+        cols.push_back(3 + i);
+      }
+    }
+  } else {
+    // Differentiate with respect to the fixed tensions: treat them as unknowns of a
+    // displacement-shaped problem so the same dual-number pass seeds them.
+    tension_pb.displacement = true;
+    xt.resize(3 + m.tendon_count);
+    xt.head<3>() = x.head<3>();
+    for (int i = 0; i < m.tendon_count; ++i) {
+      xt(3 + i) = pb.tau_fixed[i];
+      taut.push_back(i);
+      cols.push_back(3 + i);
+    }
+  }
+  Eigen::MatrixXd full;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> tip_y;
+  if (!jetColumns(tension_pb, xt, cols, full, &tip_y, integrations)) return false;
+  const int a = static_cast<int>(taut.size());
+  result.tip_jacobian.setZero(6, m.tendon_count);
+  if (pb.displacement) {
+    Eigen::MatrixXd G(3 + a, 3 + a), tip_r(6, 3 + a);
+    for (int c = 0; c < 3 + a; ++c) {
+      const int j = cols[c];
+      tip_r.col(c) = tip_y.col(j);
+      for (int r = 0; r < 3; ++r) G(r, c) = full(r, j);
+      for (int r = 0; r < a; ++r) G(3 + r, c) = full(3 + taut[r], j);
+    }
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(3 + a, a);
+    rhs.bottomRows(a) = -Eigen::MatrixXd::Identity(a, a);
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+    if (!lu.isInvertible()) return false;
+    const Eigen::MatrixXd dy = lu.solve(rhs);
+    const Eigen::MatrixXd dtip = tip_r * dy;
+    for (int r = 0; r < a; ++r) result.tip_jacobian.col(taut[r]) = dtip.col(r);
+    // The exact columns at the solution make the next warm start's Jacobian.
+    if (JF.rows() == n && JF.cols() == n) {
+      for (int c : cols) JF.col(c) = full.col(c);
+    }
+  } else {
+    const Mat3 G_m = full.topLeftCorner<3, 3>();
+    Eigen::FullPivLU<Mat3> lu(G_m);
+    if (!lu.isInvertible()) return false;
+    const Eigen::MatrixXd dm = -lu.solve(full.block(0, 3, 3, m.tendon_count));
+    result.tip_jacobian = tip_y.leftCols<3>() * dm + tip_y.block(0, 3, 6, m.tendon_count);
+    if (JF.rows() == 3 && JF.cols() == 3) JF = G_m;
+  }
+  return result.tip_jacobian.allFinite();
 }
 
 CosseratResult failure(SolveStatus status, const std::string& message) {
@@ -324,8 +434,18 @@ CosseratResult solve(const Problem& pb, const Model& model, Eigen::VectorXd x0,
 
   std::array<double, kMaxTotalTendons> tau = pb.tau_fixed;
   if (pb.displacement) {
-    // FB converged to length_tolerance: a tension of -1e-12 N is a zero.
-    for (int i = 0; i < model.tendon_count; ++i) tau[i] = std::max(0.0, nw.x(3 + i));
+    // FB converged to length_tolerance: a tension of -1e-12 N is a zero, and so is a tension
+    // within the tolerance on a tendon whose slack is the larger of the pair (slack).
+    for (int i = 0; i < model.tendon_count; ++i) {
+      tau[i] = std::max(0.0, nw.x(3 + i));
+      const double a = tau[i] * model.tendons[i].compliance_mm_per_N;
+      const double b =
+          pb.cmd_length_mm[i] - nw.shot.length_mm[i] + model.tendons[i].stretch_mm_per_N * tau[i];
+      if (a < b && a <= options.length_tolerance_mm) {
+        tau[i] = 0.0;
+        nw.x(3 + i) = 0.0;
+      }
+    }
   }
   ShotOutput shot = nw.shot;
   if (options.record_samples) {
@@ -348,6 +468,9 @@ CosseratResult solve(const Problem& pb, const Model& model, Eigen::VectorXd x0,
     result.slack_mm(t.segment, t.index) =
         pb.displacement ? pb.cmd_length_mm[i] + t.stretch_mm_per_N * tau[i] - shot.length_mm[i]
                         : 0.0;
+  }
+  if (options.tip_jacobian && !tipJacobian(pb, nw.x, nw.shot, result, nw.JF, result.integrations)) {
+    return failure(SolveStatus::kIntegrationFailed, "tip Jacobian failed at the solution");
   }
   // The base plate holds the spine against the external loads (composite N(0), M(0)).
   result.base_force_N = -model.base_force_N;

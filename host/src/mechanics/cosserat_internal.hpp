@@ -3,6 +3,8 @@
 // Newton / complementarity solve) calls them.
 #pragma once
 
+#include <ceres/jet.h>
+
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -54,12 +56,26 @@ struct Recorder {
   SpineFrames* frames = nullptr;
 };
 
-/// What one shooting integration yields.
-struct ShotOutput {
-  Vec3 tip_moment_residual_Nmm = Vec3::Zero();
-  std::array<double, kMaxTotalTendons> length_mm{};
-  Frame tip = Frame::Identity();
+/// Derivative directions carried by one forward-mode pass of the shooting map: Jacobians
+/// with more columns (3 moments + the taut tendons) take several passes.
+constexpr int kJetWidth = 4;
+/// The dual number of those passes (value and kJetWidth directional derivatives).
+using Jet = ceres::Jet<double, kJetWidth>;
+
+/// What one shooting integration yields, in the scalar type of the pass (double, or Jet for
+/// exact derivatives).
+template <typename T>
+struct ShotOutputT {
+  Eigen::Matrix<T, 3, 1> tip_moment_residual_Nmm = Eigen::Matrix<T, 3, 1>::Zero();
+  std::array<T, kMaxTotalTendons> length_mm{};
+  Eigen::Matrix<T, 3, 1> tip_position_mm = Eigen::Matrix<T, 3, 1>::Zero();
+  Eigen::Matrix<T, 3, 3> tip_rotation = Eigen::Matrix<T, 3, 3>::Identity();
   double min_clearance_mm = 0;  ///< smallest axial gap between neighbouring disc rims
+};
+
+/// The double pass, with the tip as a frame.
+struct ShotOutput : ShotOutputT<double> {
+  Frame tip = Frame::Identity();
 };
 
 /**
@@ -68,5 +84,15 @@ struct ShotOutput {
  */
 bool shoot(const Model& model, const Vec3& base_moment_Nmm, const double* tau, ShotOutput& out,
            const Recorder* rec);
+
+/**
+ * The same integration on dual numbers (the same template code as shoot()): seeding the
+ * derivative parts of the base moment and tensions gives the exact directional derivatives
+ * of every output. The strains at each gap start, an implicit function of the resultants
+ * (M5), are solved in double and then differentiated by one Newton step on the dual numbers
+ * (implicit function theorem).
+ */
+bool shootJet(const Model& model, const Eigen::Matrix<Jet, 3, 1>& base_moment_Nmm, const Jet* tau,
+              ShotOutputT<Jet>& out);
 
 }  // namespace endo::host::mechanics::detail

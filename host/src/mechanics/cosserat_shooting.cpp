@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "cosserat_internal.hpp"
 
@@ -12,12 +13,40 @@ namespace endo::host::mechanics::detail {
 
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using M3 = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using V6 = Eigen::Matrix<T, 6, 1>;
+template <typename T>
+using M6 = Eigen::Matrix<T, 6, 6>;
+using Vec6 = V6<double>;
+using Mat6 = M6<double>;
 
-Mat3 skew(const Vec3& a) {
-  Mat3 s;
-  s << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+// The value part of a scalar of either pass.
+inline double value(double x) { return x; }
+inline double value(const Jet& x) { return x.a; }
+template <typename Derived>
+Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> values(
+    const Eigen::MatrixBase<Derived>& m) {
+  return m.unaryExpr([](const typename Derived::Scalar& x) { return value(x); });
+}
+// Finite in value and every derivative.
+inline bool finite(double x) { return std::isfinite(x); }
+inline bool finite(const Jet& x) { return std::isfinite(x.a) && x.v.allFinite(); }
+template <typename Derived>
+bool allFinite(const Eigen::MatrixBase<Derived>& m) {
+  for (int c = 0; c < m.cols(); ++c)
+    for (int r = 0; r < m.rows(); ++r)
+      if (!finite(m(r, c))) return false;
+  return true;
+}
+
+template <typename T>
+M3<T> skew(const V3<T>& a) {
+  M3<T> s;
+  s << T(0.0), -a.z(), a.y(), a.z(), T(0.0), -a.x(), -a.y(), a.x(), T(0.0);
   return s;
 }
 
@@ -26,35 +55,36 @@ Mat3 skew(const Vec3& a) {
 // with t_i = w_i / |w_i|, w_i = v + u x r_i the tendon tangent (M4). Optionally the Jacobian
 // d(n_b, m_b)/d(v, u) = K + sum tau_i T_i^T P_i T_i, T_i = [I, -[r_i]x],
 // P_i = (I - t_i t_i^T)/|w_i| (Rucker-Webster's A, B, G, H blocks), and every |w_i|.
-bool composite(const Model& model, const SegmentModel& seg, int first, const double* tau,
-               const Vec3& v, const Vec3& u, Vec3& nb, Vec3& mb, Mat6* jac, double* wnorm) {
-  nb = seg.kse.cwiseProduct(v - Vec3::UnitZ());
+template <typename T>
+bool composite(const Model& model, const SegmentModel& seg, int first, const T* tau, const V3<T>& v,
+               const V3<T>& u, V3<T>& nb, V3<T>& mb, M6<T>* jac, T* wnorm) {
+  nb = seg.kse.cwiseProduct(v - V3<T>::UnitZ());
   mb = seg.kbt.cwiseProduct(u);
   // Jacobian sums, with alpha_i = tau_i / |w_i| and q_i = r_i x t_i:
   // P_i = alpha (I - t t^T), P_i [r]x = alpha ([r]x + t q^T), -[r]x P_i [r]x =
   // alpha (|r|^2 I - r r^T - q q^T). Accumulating them term by term avoids 3x3 products.
-  double s_alpha = 0, s_alpha_r2 = 0;
-  Vec3 s_alpha_r = Vec3::Zero();
-  Mat3 s_tt = Mat3::Zero(), s_tq = Mat3::Zero(), s_qq = Mat3::Zero(), s_rr = Mat3::Zero();
+  T s_alpha(0.0), s_alpha_r2(0.0);
+  V3<T> s_alpha_r = V3<T>::Zero();
+  M3<T> s_tt = M3<T>::Zero(), s_tq = M3<T>::Zero(), s_qq = M3<T>::Zero(), s_rr = M3<T>::Zero();
   for (int i = first; i < model.tendon_count; ++i) {
     const Vec3& r = model.tendons[i].r_mm;
-    const Vec3 w = v + u.cross(r);
-    const double len = w.norm();
+    const V3<T> w = v + u.cross(r.cast<T>());
+    const T len = w.norm();
     if (!(len > 1e-9)) return false;  // tendon path degenerate: the model breaks down
     if (wnorm) wnorm[i] = len;
-    const double t_i = tau[i];
+    const T& t_i = tau[i];
     if (t_i == 0.0) continue;  // slack tendon: no load, skip the work
-    const Vec3 t = w / len;
-    const Vec3 q = r.cross(t);
+    const V3<T> t = w / len;
+    const V3<T> q = r.cast<T>().cross(t);
     nb += t_i * t;
     mb += t_i * q;
     if (jac) {
-      const double alpha = t_i / len;
+      const T alpha = t_i / len;
       s_alpha += alpha;
       s_alpha_r += alpha * r;
       s_alpha_r2 += alpha * r.squaredNorm();
       // Outer products written out: Eigen's generic product kernel is not inlined here.
-      const Vec3 at = alpha * t, aq = alpha * q, ar = alpha * r;
+      const V3<T> at = alpha * t, aq = alpha * q, ar = alpha * r;
       for (int c = 0; c < 3; ++c) {
         for (int row = 0; row < 3; ++row) {
           s_tt(row, c) += at(row) * t(c);
@@ -66,53 +96,164 @@ bool composite(const Model& model, const SegmentModel& seg, int first, const dou
     }
   }
   if (jac) {
-    Mat6& J = *jac;
-    J.topLeftCorner<3, 3>() = s_alpha * Mat3::Identity() - s_tt;
-    J.topLeftCorner<3, 3>().diagonal() += seg.kse;
-    J.topRightCorner<3, 3>() = -skew(s_alpha_r) - s_tq;
-    J.bottomLeftCorner<3, 3>() = J.topRightCorner<3, 3>().transpose();
-    J.bottomRightCorner<3, 3>() = s_alpha_r2 * Mat3::Identity() - s_rr - s_qq;
-    J.bottomRightCorner<3, 3>().diagonal() += seg.kbt;
+    M6<T>& J = *jac;
+    J.template topLeftCorner<3, 3>() = s_alpha * M3<T>::Identity() - s_tt;
+    J.template topLeftCorner<3, 3>().diagonal() += seg.kse;
+    J.template topRightCorner<3, 3>() = -skew<T>(s_alpha_r) - s_tq;
+    J.template bottomLeftCorner<3, 3>() = J.template topRightCorner<3, 3>().transpose();
+    J.template bottomRightCorner<3, 3>() = s_alpha_r2 * M3<T>::Identity() - s_rr - s_qq;
+    J.template bottomRightCorner<3, 3>().diagonal() += seg.kbt;
   }
-  return std::isfinite(nb.squaredNorm() + mb.squaredNorm());
+  return finite(nb.squaredNorm() + mb.squaredNorm());
 }
 
 // Solves J x = b for the symmetric composite Jacobian (positive definite for non-negative
 // tensions). Block elimination with closed-form 3x3 inverses (J = [A B; B^T C], Schur complement
 // S = C - B^T A^-1 B) is about twice as fast as a generic 6x6 factorisation; both pivots are
 // positive definite for non-negative tensions (A ~ K_se, S ~ K_bt), checked by their
-// determinants, else pivoted LU.
-Vec6 solveSymmetric(const Mat6& J, const Vec6& b) {
-  const Mat3 A = J.topLeftCorner<3, 3>();
-  const Mat3 B = J.topRightCorner<3, 3>();
-  const Mat3 C = J.bottomRightCorner<3, 3>();
-  const double det_a = A.determinant();
-  if (det_a > 0.0 && std::isfinite(det_a)) {
-    const Mat3 a_inv = A.inverse();
-    const Mat3 a_inv_b = a_inv * B;
-    const Mat3 schur = C - B.transpose() * a_inv_b;
-    const double det_s = schur.determinant();
-    if (det_s > 0.0 && std::isfinite(det_s)) {
-      const Vec3 y1 = a_inv * b.head<3>();
-      const Vec3 x2 = schur.inverse() * (b.tail<3>() - B.transpose() * y1);
-      Vec6 x;
-      x << y1 - a_inv_b * x2, x2;
-      return x;
+// determinants, else pivoted LU. Factored once, it solves for many right-hand sides.
+class SymmetricSolver {
+ public:
+  explicit SymmetricSolver(const Mat6& J) : J_(J) {
+    const Mat3 A = J.topLeftCorner<3, 3>();
+    B_ = J.topRightCorner<3, 3>();
+    const Mat3 C = J.bottomRightCorner<3, 3>();
+    const double det_a = A.determinant();
+    if (det_a > 0.0 && std::isfinite(det_a)) {
+      a_inv_ = A.inverse();
+      a_inv_b_ = a_inv_ * B_;
+      const Mat3 schur = C - B_.transpose() * a_inv_b_;
+      const double det_s = schur.determinant();
+      if (det_s > 0.0 && std::isfinite(det_s)) {
+        s_inv_ = schur.inverse();
+        blocks_ = true;
+        return;
+      }
     }
+    lu_ = J.partialPivLu();
   }
-  return J.partialPivLu().solve(b);
+  Vec6 solve(const Vec6& b) const {
+    if (!blocks_) return lu_.solve(b);
+    const Vec3 y1 = a_inv_ * b.head<3>();
+    const Vec3 x2 = s_inv_ * (b.tail<3>() - B_.transpose() * y1);
+    Vec6 x;
+    x << y1 - a_inv_b_ * x2, x2;
+    return x;
+  }
+  // Many right-hand sides at once (the derivative directions of a dual-number solve).
+  template <int K>
+  Eigen::Matrix<double, 6, K> solve(const Eigen::Matrix<double, 6, K>& b) const {
+    if (!blocks_) return lu_.solve(b);
+    const Eigen::Matrix<double, 3, K> y1 = a_inv_ * b.template topRows<3>();
+    const Eigen::Matrix<double, 3, K> x2 =
+        s_inv_ * (b.template bottomRows<3>() - B_.transpose() * y1);
+    Eigen::Matrix<double, 6, K> x;
+    x.template topRows<3>() = y1 - a_inv_b_ * x2;
+    x.template bottomRows<3>() = x2;
+    return x;
+  }
+
+ private:
+  Mat6 J_;
+  Mat3 B_, a_inv_, a_inv_b_, s_inv_;
+  bool blocks_ = false;
+  Eigen::PartialPivLU<Mat6> lu_;
+};
+
+Vec6 solveSymmetric(const Mat6& J, const Vec6& b) { return SymmetricSolver(J).solve(b); }
+
+// The composite Jacobian times a fixed vector x (6: dv, du), matrix-free:
+// J x = K x + sum tau_i T_i^T P_i T_i x with T_i x = x_v + x_u x r_i and T_i^T z = [z; r_i x z]
+// (the same blocks composite() sums). On dual numbers its derivative part is dJ x, what the
+// dual-number solve of J x = b needs, without a 6x6 matrix of dual numbers.
+template <typename T>
+V6<T> jacobianTimes(const Model& model, const SegmentModel& seg, int first, const T* tau,
+                    const V3<T>& v, const V3<T>& u, const Vec6& x) {
+  const Vec3 xv = x.head<3>(), xu = x.tail<3>();
+  V3<T> top = seg.kse.cwiseProduct(xv).cast<T>(), bottom = seg.kbt.cwiseProduct(xu).cast<T>();
+  for (int i = first; i < model.tendon_count; ++i) {
+    if (tau[i] == 0.0) continue;
+    const Vec3& r = model.tendons[i].r_mm;
+    const V3<T> w = v + u.cross(r.cast<T>());
+    const T len = w.norm();
+    const V3<T> t = w / len;
+    const Vec3 y = xv + xu.cross(r);
+    const V3<T> py = (tau[i] / len) * (y.cast<T>() - t * t.dot(y.cast<T>()));
+    top += py;
+    bottom += r.cast<T>().cross(py);
+  }
+  V6<T> out;
+  out << top, bottom;
+  return out;
 }
+
+// The linear system J [v'; u'] = rhs of the strain ODE at one point, in either pass. The
+// double pass factors J; the dual-number pass factors J's value only: J x = b differentiates
+// to J dx = db - dJ x, so one factorisation serves the value and every derivative direction.
+template <typename T>
+struct StrainSystem;
+
+template <>
+struct StrainSystem<double> {
+  Mat6 J;
+  bool build(const Model& model, const SegmentModel& seg, int first, const double* tau,
+             const Vec3& v, const Vec3& u, Vec3& nb, Vec3& mb, double* wnorm) {
+    return composite(model, seg, first, tau, v, u, nb, mb, &J, wnorm);
+  }
+  Vec6 solve(const Vec6& b) const { return solveSymmetric(J, b); }
+};
+
+template <>
+struct StrainSystem<Jet> {
+  Mat6 J0;
+  const Model* model = nullptr;
+  const SegmentModel* seg = nullptr;
+  int first = 0;
+  const Jet* tau = nullptr;
+  V3<Jet> v, u;
+  bool build(const Model& m, const SegmentModel& s, int f, const Jet* t, const V3<Jet>& v_in,
+             const V3<Jet>& u_in, V3<Jet>& nb, V3<Jet>& mb, Jet* wnorm) {
+    model = &m;
+    seg = &s;
+    first = f;
+    tau = t;
+    v = v_in;
+    u = u_in;
+    if (!composite(m, s, f, t, v, u, nb, mb, static_cast<M6<Jet>*>(nullptr), wnorm)) return false;
+    std::array<double, kMaxTotalTendons> tau0{};
+    for (int i = f; i < m.tendon_count; ++i) tau0[i] = t[i].a;
+    Vec3 nb0, mb0;
+    return composite(m, s, f, tau0.data(), Vec3(values(v)), Vec3(values(u)), nb0, mb0, &J0,
+                     static_cast<double*>(nullptr));
+  }
+  V6<Jet> solve(const V6<Jet>& b) const {
+    const SymmetricSolver solver(J0);
+    const Vec6 x0 = solver.solve(values(b));
+    const V6<Jet> jx = jacobianTimes(*model, *seg, first, tau, v, u, x0);
+    Eigen::Matrix<double, 6, kJetWidth> rhs;
+    for (int r = 0; r < 6; ++r) rhs.row(r) = (b(r).v - jx(r).v).transpose();
+    const Eigen::Matrix<double, 6, kJetWidth> dx = solver.solve(rhs);
+    V6<Jet> x;
+    for (int r = 0; r < 6; ++r) {
+      x(r).a = x0(r);
+      x(r).v = dx.row(r).transpose();
+    }
+    return x;
+  }
+};
 
 // Strains (v, u) whose composite resultants equal (nb_target, mb_target): Newton on (M5),
 // started from the v, u passed in (the previous gap's end), converged to round-off so that the
-// shooting map stays smooth enough for finite differences.
+// shooting map stays smooth.
 bool solveStrains(const Model& model, const SegmentModel& seg, int first, const double* tau,
                   const Vec3& nb_target, const Vec3& mb_target, Vec3& v, Vec3& u) {
   Vec3 nb, mb;
   Mat6 jac;
   double last = 0;
   for (int it = 0; it < 30; ++it) {
-    if (!composite(model, seg, first, tau, v, u, nb, mb, &jac, nullptr)) return false;
+    if (!composite(model, seg, first, tau, v, u, nb, mb, &jac, static_cast<double*>(nullptr))) {
+      return false;
+    }
     Vec6 res;
     res << nb - nb_target, mb - mb_target;
     const Vec6 step = solveSymmetric(jac, res);
@@ -126,6 +267,48 @@ bool solveStrains(const Model& model, const SegmentModel& seg, int first, const 
   return last < 1e-11 && v.z() > 0.0;
 }
 
+// The dual-number strains: the value by the double Newton above, then one Newton step on the
+// dual numbers. At a converged value the residual's value part is zero, so that step's
+// derivative part is -J^-1 d(residual)/d(inputs): the implicit function theorem, exact.
+bool solveStrains(const Model& model, const SegmentModel& seg, int first, const Jet* tau,
+                  const V3<Jet>& nb_target, const V3<Jet>& mb_target, V3<Jet>& v, V3<Jet>& u) {
+  std::array<double, kMaxTotalTendons> tau0{};
+  for (int i = first; i < model.tendon_count; ++i) tau0[i] = tau[i].a;
+  Vec3 v0 = values(v), u0 = values(u);
+  if (!solveStrains(model, seg, first, tau0.data(), values(nb_target), values(mb_target), v0, u0))
+    return false;
+  for (int k = 0; k < 3; ++k) {
+    v(k) = Jet(v0(k));
+    u(k) = Jet(u0(k));
+  }
+  // The residual's value is zero to round-off, so the step needs J's value only.
+  V3<Jet> nb, mb;
+  Mat6 jac;
+  Vec3 nb0, mb0;
+  if (!composite(model, seg, first, tau, v, u, nb, mb, static_cast<M6<Jet>*>(nullptr),
+                 static_cast<Jet*>(nullptr)) ||
+      !composite(model, seg, first, tau0.data(), v0, u0, nb0, mb0, &jac,
+                 static_cast<double*>(nullptr))) {
+    return false;
+  }
+  V6<Jet> res;
+  res << nb - nb_target, mb - mb_target;
+  const SymmetricSolver solver(jac);
+  Eigen::Matrix<double, 6, kJetWidth + 1> b;
+  for (int r = 0; r < 6; ++r) {
+    b(r, 0) = res(r).a;
+    b.block<1, kJetWidth>(r, 1) = res(r).v.transpose();
+  }
+  const Eigen::Matrix<double, 6, kJetWidth + 1> step = solver.solve(b);
+  for (int r = 0; r < 3; ++r) {
+    v(r).a -= step(r, 0);
+    v(r).v = -step.block<1, kJetWidth>(r, 1).transpose();
+    u(r).a -= step(3 + r, 0);
+    u(r).v = -step.block<1, kJetWidth>(3 + r, 1).transpose();
+  }
+  return allFinite(v) && allFinite(u);
+}
+
 // 16 unit directions around the disc rim, every 22.5 degrees (for the clearance check).
 const std::array<Vec3, 16> kRimDirections = [] {
   std::array<Vec3, 16> d;
@@ -133,203 +316,242 @@ const std::array<Vec3, 16> kRimDirections = [] {
   return d;
 }();
 
+template <typename T>
 struct Derivative {
-  Vec3 dp, dv, du;
-  Mat3 dR;
-  double dphi = 0;  // friction wrap (M11): mu |u_perp|
+  V3<T> dp, dv, du;
+  M3<T> dR;
+  T dphi = T(0.0);  // friction wrap (M11): mu |u_perp|
 };
 
 // |u_perp| smoothed below 1e-6 rad/mm so that the shooting map stays differentiable at the
-// straight spine (the finite-difference Jacobian needs it); 1e-6 rad/mm is 1e-4 rad over ENDO.
+// straight spine; 1e-6 rad/mm is 1e-4 rad over ENDO.
 constexpr double kWrapSmoothing_per_mm = 1e-6;
 
 // Tensions at wrap phi: tau_i(s) = tau_i(0) exp(-sign_i phi(s)) (capstan, M11). Without
 // friction the base tensions themselves.
-const double* stageTensions(const Model& m, int first, const double* tau0, double phi,
-                            std::array<double, kMaxTotalTendons>& buffer) {
+template <typename T>
+const T* stageTensions(const Model& m, int first, const T* tau0, const T& phi,
+                       std::array<T, kMaxTotalTendons>& buffer) {
+  using std::exp;
   if (!m.friction || phi == 0.0) return tau0;
   for (int i = first; i < m.tendon_count; ++i) {
-    buffer[i] = tau0[i] * std::exp(-m.friction_sign[i] * phi);
+    buffer[i] = tau0[i] * exp(-m.friction_sign[i] * phi);
   }
   return buffer.data();
 }
 
 // Right-hand side in a gap (M6)-(M8): p' = R v, R' = R [u]x and Rucker-Webster's strain ODE
 // J [v'; u'] = [-u x n_b; -u x m_b - v x n_b] (N constant in a gap: no distributed load).
-bool gapRhs(const Model& model, const SegmentModel& seg, int first, const double* tau,
-            const Mat3& R, const Vec3& v, const Vec3& u, Derivative& d, double* wnorm) {
-  Vec3 nb, mb;
-  Mat6 jac;
-  if (!composite(model, seg, first, tau, v, u, nb, mb, &jac, wnorm)) return false;
-  Vec6 rhs;
+template <typename T>
+bool gapRhs(const Model& model, const SegmentModel& seg, int first, const T* tau, const M3<T>& R,
+            const V3<T>& v, const V3<T>& u, Derivative<T>& d, T* wnorm) {
+  using std::sqrt;
+  V3<T> nb, mb;
+  StrainSystem<T> system;
+  if (!system.build(model, seg, first, tau, v, u, nb, mb, wnorm)) return false;
+  V6<T> rhs;
   rhs << -u.cross(nb), -u.cross(mb) - v.cross(nb);
-  d.dphi = 0.0;
+  d.dphi = T(0.0);
   if (model.friction && seg.friction_coefficient > 0.0) {
     // Capstan friction (M11): tau_i' = -sign_i mu |u_perp| tau_i; differentiating (M5) then
     // adds -sum tau_i' [t_i; r_i x t_i] to the right-hand side.
     const double e = kWrapSmoothing_per_mm;
-    d.dphi = seg.friction_coefficient * (std::sqrt(u.x() * u.x() + u.y() * u.y() + e * e) - e);
+    d.dphi = seg.friction_coefficient * (sqrt(u.x() * u.x() + u.y() * u.y() + e * e) - e);
     for (int i = first; i < model.tendon_count; ++i) {
       if (tau[i] == 0.0 || model.friction_sign[i] == 0.0) continue;
-      const Vec3& r = model.tendons[i].r_mm;
-      const Vec3 w = v + u.cross(r);
-      const Vec3 t = w / w.norm();
-      const double dtau = -model.friction_sign[i] * d.dphi * tau[i];
-      rhs.head<3>() -= dtau * t;
-      rhs.tail<3>() -= dtau * r.cross(t);
+      const V3<T> r = model.tendons[i].r_mm.cast<T>();
+      const V3<T> w = v + u.cross(r);
+      const V3<T> t = w / w.norm();
+      const T dtau = -model.friction_sign[i] * d.dphi * tau[i];
+      rhs.template head<3>() -= dtau * t;
+      rhs.template tail<3>() -= dtau * r.cross(t);
     }
   }
-  const Vec6 strain_rate = solveSymmetric(jac, rhs);
+  const V6<T> strain_rate = system.solve(rhs);
   d.dp = R * v;
-  d.dR = R * skew(u);
-  d.dv = strain_rate.head<3>();
-  d.du = strain_rate.tail<3>();
-  return std::isfinite(strain_rate.squaredNorm());
+  d.dR = R * skew<T>(u);
+  d.dv = strain_rate.template head<3>();
+  d.du = strain_rate.template tail<3>();
+  return allFinite(strain_rate);
 }
 
-void orthonormalize(Mat3& R) {
-  Eigen::Quaterniond q(R);
-  q.normalize();
-  R = q.toRotationMatrix();
+// Projects R back onto the rotations (RK4 drifts off them): the polar factor's first-order
+// form R (3 I - R^T R) / 2, smooth, so the dual pass differentiates it like the value.
+template <typename T>
+void orthonormalize(M3<T>& R) {
+  const M3<T> RtR = R.transpose() * R;
+  R = T(0.5) * R * (T(3.0) * M3<T>::Identity() - RtR);
 }
 
-// One base-to-tip integration for a base moment M0 and tensions tau (the shooting map).
-}  // namespace
-
-bool shoot(const Model& model, const Vec3& base_moment_Nmm, const double* tau0, ShotOutput& out,
-           const Recorder* rec) {
-  Vec3 p = Vec3::Zero();
-  Mat3 R = Mat3::Identity();
-  Vec3 N = model.base_force_N;  // composite force, piecewise constant (M3)
-  Vec3 M = base_moment_Nmm;     // composite moment about p(s)
-  Vec3 v = Vec3::UnitZ();
-  Vec3 u = Vec3::Zero();
-  out.length_mm.fill(0.0);
+// One base-to-tip integration for a base moment M0 and tensions tau (the shooting map), in
+// either scalar type: the single copy of the physics both passes run.
+template <typename T>
+bool shootT(const Model& model, const V3<T>& base_moment_Nmm, const T* tau0, ShotOutputT<T>& out,
+            const Recorder* rec) {
+  constexpr bool kRecord = std::is_same<T, double>::value;
+  V3<T> p = V3<T>::Zero();
+  M3<T> R = M3<T>::Identity();
+  V3<T> N = model.base_force_N.cast<T>();  // composite force, piecewise constant (M3)
+  V3<T> M = base_moment_Nmm;               // composite moment about p(s)
+  V3<T> v = V3<T>::UnitZ();
+  V3<T> u = V3<T>::Zero();
+  out.length_mm.fill(T(0.0));
   out.min_clearance_mm = std::numeric_limits<double>::infinity();
   double s = 0;
-  std::array<double, kMaxTotalTendons> w1{}, w2{}, w3{}, w4{};
+  std::array<T, kMaxTotalTendons> w1{}, w2{}, w3{}, w4{};
   // Friction wrap accumulated from the base (M11) and the tensions it leaves.
-  double phi = 0;
-  std::array<double, kMaxTotalTendons> tau_buf{}, tau_stage_buf{};
+  T phi(0.0);
+  std::array<T, kMaxTotalTendons> tau_buf{}, tau_stage_buf{};
 
-  auto sample = [&](int segment, const Vec3& n_rod, const Vec3& m_rod, const Vec3& curv,
+  auto sample = [&](int segment, const V3<T>& n_rod, const V3<T>& m_rod, const V3<T>& curv,
                     bool disc_top = false) {
-    if (!rec || !rec->samples) return;
-    BackboneSample b;
-    b.disc_top = disc_top;
-    b.s_mm = s;
-    b.segment = segment;
-    b.position_mm = p;
-    b.rotation = R;
-    b.force_N = n_rod;
-    b.moment_Nmm = m_rod;
-    b.curvature_per_mm = curv;
-    rec->samples->push_back(b);
+    if constexpr (kRecord) {
+      if (!rec || !rec->samples) return;
+      BackboneSample b;
+      b.disc_top = disc_top;
+      b.s_mm = s;
+      b.segment = segment;
+      b.position_mm = p;
+      b.rotation = R;
+      b.force_N = n_rod;
+      b.moment_Nmm = m_rod;
+      b.curvature_per_mm = curv;
+      rec->samples->push_back(b);
+    }
   };
+  const bool recording = kRecord && rec && rec->samples;
 
   for (int j = 0; j < model.segment_count; ++j) {
     const SegmentModel& seg = model.segments[j];
     const int first = model.first_tendon[j];
     const double h = seg.gap_mm / model.steps_per_gap;
     for (int d = 0; d < seg.discs; ++d) {
-      const double* tau = stageTensions(model, first, tau0, phi, tau_buf);
+      const T* tau = stageTensions(model, first, tau0, phi, tau_buf);
       // Gap start: strains from the composite resultants (M5); this is where the jumps of the
       // tendon set (terminations) and the rigid discs enter.
-      if (!solveStrains(model, seg, first, tau, R.transpose() * N, R.transpose() * M, v, u)) {
-        return false;
+      const V3<T> nb_target = R.transpose() * N, mb_target = R.transpose() * M;
+      if (!solveStrains(model, seg, first, tau, nb_target, mb_target, v, u)) return false;
+      if (recording) {
+        sample(j, R * seg.kse.cwiseProduct(v - V3<T>::UnitZ()), R * seg.kbt.cwiseProduct(u), u);
       }
-      sample(j, R * seg.kse.cwiseProduct(v - Vec3::UnitZ()), R * seg.kbt.cwiseProduct(u), u);
-      const Vec3 p_below = p;  // top face of the disc (or base plate) below this gap
-      const Mat3 R_below = R;
+      const V3<T> p_below = p;  // top face of the disc (or base plate) below this gap
+      const M3<T> R_below = R;
       for (int k = 0; k < model.steps_per_gap; ++k) {
         // Classical RK4 on (p, R, v, u); the tendon lengths (M9) are quadratures of |w_i|
         // at the same stages.
-        Derivative k1, k2, k3, k4;
-        const double* tau1 = stageTensions(model, first, tau0, phi, tau_buf);
+        Derivative<T> k1, k2, k3, k4;
+        const T* tau1 = stageTensions(model, first, tau0, phi, tau_buf);
         if (!gapRhs(model, seg, first, tau1, R, v, u, k1, w1.data())) return false;
-        const double* tau2 =
-            stageTensions(model, first, tau0, phi + 0.5 * h * k1.dphi, tau_stage_buf);
-        if (!gapRhs(model, seg, first, tau2, R + 0.5 * h * k1.dR, v + 0.5 * h * k1.dv,
-                    u + 0.5 * h * k1.du, k2, w2.data())) {
+        const T* tau2 =
+            stageTensions(model, first, tau0, T(phi + 0.5 * h * k1.dphi), tau_stage_buf);
+        if (!gapRhs(model, seg, first, tau2, M3<T>(R + 0.5 * h * k1.dR), V3<T>(v + 0.5 * h * k1.dv),
+                    V3<T>(u + 0.5 * h * k1.du), k2, w2.data())) {
           return false;
         }
-        const double* tau3 =
-            stageTensions(model, first, tau0, phi + 0.5 * h * k2.dphi, tau_stage_buf);
-        if (!gapRhs(model, seg, first, tau3, R + 0.5 * h * k2.dR, v + 0.5 * h * k2.dv,
-                    u + 0.5 * h * k2.du, k3, w3.data())) {
+        const T* tau3 =
+            stageTensions(model, first, tau0, T(phi + 0.5 * h * k2.dphi), tau_stage_buf);
+        if (!gapRhs(model, seg, first, tau3, M3<T>(R + 0.5 * h * k2.dR), V3<T>(v + 0.5 * h * k2.dv),
+                    V3<T>(u + 0.5 * h * k2.du), k3, w3.data())) {
           return false;
         }
-        const double* tau4 = stageTensions(model, first, tau0, phi + h * k3.dphi, tau_stage_buf);
-        if (!gapRhs(model, seg, first, tau4, R + h * k3.dR, v + h * k3.dv, u + h * k3.du, k4,
-                    w4.data())) {
+        const T* tau4 = stageTensions(model, first, tau0, T(phi + h * k3.dphi), tau_stage_buf);
+        if (!gapRhs(model, seg, first, tau4, M3<T>(R + h * k3.dR), V3<T>(v + h * k3.dv),
+                    V3<T>(u + h * k3.du), k4, w4.data())) {
           return false;
         }
-        phi += h / 6.0 * (k1.dphi + 2.0 * k2.dphi + 2.0 * k3.dphi + k4.dphi);
-        p += h / 6.0 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
-        R += h / 6.0 * (k1.dR + 2.0 * k2.dR + 2.0 * k3.dR + k4.dR);
-        v += h / 6.0 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
-        u += h / 6.0 * (k1.du + 2.0 * k2.du + 2.0 * k3.du + k4.du);
+        const double h6 = h / 6.0;
+        phi += h6 * (k1.dphi + 2.0 * k2.dphi + 2.0 * k3.dphi + k4.dphi);
+        p += h6 * (k1.dp + 2.0 * k2.dp + 2.0 * k3.dp + k4.dp);
+        R += h6 * (k1.dR + 2.0 * k2.dR + 2.0 * k3.dR + k4.dR);
+        v += h6 * (k1.dv + 2.0 * k2.dv + 2.0 * k3.dv + k4.dv);
+        u += h6 * (k1.du + 2.0 * k2.du + 2.0 * k3.du + k4.du);
         for (int i = first; i < model.tendon_count; ++i) {
-          out.length_mm[i] += h / 6.0 * (w1[i] + 2.0 * w2[i] + 2.0 * w3[i] + w4[i]);
+          out.length_mm[i] += h6 * (w1[i] + 2.0 * w2[i] + 2.0 * w3[i] + w4[i]);
         }
         s += h;
-        if (rec && rec->samples && v.allFinite()) {
-          sample(j, R * seg.kse.cwiseProduct(v - Vec3::UnitZ()), R * seg.kbt.cwiseProduct(u), u);
+        if (recording && allFinite(v)) {
+          sample(j, R * seg.kse.cwiseProduct(v - V3<T>::UnitZ()), R * seg.kbt.cwiseProduct(u), u);
         }
       }
-      if (!(v.allFinite() && u.allFinite() && R.allFinite() && v.z() > 0.0)) return false;
+      if (!(allFinite(v) && allFinite(u) && allFinite(R) && v.z() > 0.0)) return false;
       orthonormalize(R);
       // Rim clearance: axial distance between the two faces bounding the gap at 16 points of
-      // the disc rim. Negative means the rims overlap: disc contact is not modelled.
-      const Vec3 axis = (R_below.col(2) + R.col(2)).normalized();
-      for (int k = 0; k < 16; ++k) {
-        const Vec3 rim = seg.rim_radius_mm * kRimDirections[k];
-        const double gap = ((p + R * rim) - (p_below + R_below * rim)).dot(axis);
-        out.min_clearance_mm = std::min(out.min_clearance_mm, gap);
+      // the disc rim (values only). Negative means the rims overlap: contact is not modelled.
+      {
+        const Vec3 p1 = values(p), p0 = values(p_below);
+        const Mat3 R1 = values(R), R0 = values(R_below);
+        const Vec3 axis = (R0.col(2) + R1.col(2)).normalized();
+        for (int k = 0; k < 16; ++k) {
+          const Vec3 rim = seg.rim_radius_mm * kRimDirections[k];
+          const double gap = ((p1 + R1 * rim) - (p0 + R0 * rim)).dot(axis);
+          out.min_clearance_mm = std::min(out.min_clearance_mm, gap);
+        }
       }
       // Composite moment at the gap's end (bottom face of the disc).
       tau = stageTensions(model, first, tau0, phi, tau_buf);
-      Vec3 nb, mb;
-      if (!composite(model, seg, first, tau, v, u, nb, mb, nullptr, nullptr)) return false;
+      V3<T> nb, mb;
+      if (!composite(model, seg, first, tau, v, u, nb, mb, static_cast<M6<T>*>(nullptr),
+                     static_cast<T*>(nullptr))) {
+        return false;
+      }
       M = R * mb;
       // Rigid disc: p' = R e3, R' = 0, M' = -p' x N, weight at the disc centre (M3).
-      const Vec3 half = 0.5 * seg.disc_mm * R.col(2);
+      const V3<T> half = 0.5 * seg.disc_mm * R.col(2);
       M -= half.cross(N);
-      N -= seg.disc_weight_N;
+      N -= seg.disc_weight_N.cast<T>();
       M -= half.cross(N);
       p += 2.0 * half;
       s += seg.disc_mm;
       for (int i = first; i < model.tendon_count; ++i) out.length_mm[i] += seg.disc_mm;
-      if (rec && rec->samples) {
-        // Inside a disc the tendons run parallel to its axis: the disc carries the rest.
-        Vec3 n_rod = N;
-        Vec3 m_rod = M;
-        for (int i = first; i < model.tendon_count; ++i) {
-          n_rod -= tau[i] * R.col(2);
-          m_rod -= (R * model.tendons[i].r_mm).cross(tau[i] * R.col(2));
+      if constexpr (kRecord) {
+        if (recording) {
+          // Inside a disc the tendons run parallel to its axis: the disc carries the rest.
+          Vec3 n_rod = N;
+          Vec3 m_rod = M;
+          for (int i = first; i < model.tendon_count; ++i) {
+            n_rod -= tau[i] * R.col(2);
+            m_rod -= (R * model.tendons[i].r_mm).cross(tau[i] * R.col(2));
+          }
+          sample(j, n_rod, m_rod, Vec3::Zero(), true);
         }
-        sample(j, n_rod, m_rod, Vec3::Zero(), true);
+        if (rec && rec->frames) {
+          Frame f = Frame::Identity();
+          f.linear() = R;
+          f.translation() = p;
+          rec->frames->discs.push_back(f);
+          rec->frames->segment_of_disc.push_back(j);
+        }
       }
+    }
+    if constexpr (kRecord) {
       if (rec && rec->frames) {
         Frame f = Frame::Identity();
         f.linear() = R;
         f.translation() = p;
-        rec->frames->discs.push_back(f);
-        rec->frames->segment_of_disc.push_back(j);
+        rec->frames->segment_ends.push_back(f);
       }
-    }
-    if (rec && rec->frames) {
-      Frame f = Frame::Identity();
-      f.linear() = R;
-      f.translation() = p;
-      rec->frames->segment_ends.push_back(f);
     }
   }
   // Tip boundary condition: composite moment equals the applied tip moment (M2).
-  out.tip_moment_residual_Nmm = M - model.tip_moment_Nmm;
-  out.tip.linear() = R;
-  out.tip.translation() = p;
-  return out.tip_moment_residual_Nmm.allFinite();
+  out.tip_moment_residual_Nmm = M - model.tip_moment_Nmm.cast<T>();
+  out.tip_rotation = R;
+  out.tip_position_mm = p;
+  return allFinite(out.tip_moment_residual_Nmm);
+}
+
+}  // namespace
+
+bool shoot(const Model& model, const Vec3& base_moment_Nmm, const double* tau0, ShotOutput& out,
+           const Recorder* rec) {
+  if (!shootT<double>(model, base_moment_Nmm, tau0, out, rec)) return false;
+  out.tip.linear() = out.tip_rotation;
+  out.tip.translation() = out.tip_position_mm;
+  return true;
+}
+
+bool shootJet(const Model& model, const Eigen::Matrix<Jet, 3, 1>& base_moment_Nmm, const Jet* tau,
+              ShotOutputT<Jet>& out) {
+  return shootT<Jet>(model, base_moment_Nmm, tau, out, nullptr);
 }
 
 Model prepareModel(const CosseratModel& params, const CosseratOptions& options) {

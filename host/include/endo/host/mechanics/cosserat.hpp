@@ -77,6 +77,10 @@ struct CosseratOptions {
   /// Fill CosseratResult::samples and ::frames (off for fast workspace sweeps that only need
   /// the tip: the tip frame is always filled on success).
   bool record_samples = true;
+  /// Fill CosseratResult::tip_jacobian: the derivative of the tip with respect to the command
+  /// (displacements or tensions), exact, by the implicit function theorem on the converged
+  /// shooting problem. Costs one or two dual-number integrations (about 6 plain ones).
+  bool tip_jacobian = false;
   /// Sign of each tendon's last motion (+1 pulled in, -1 let out, 0 unknown), for the
   /// direction-dependent friction of [segment.model] friction_coefficient. TipPredictor
   /// carries it from row to row; 0 everywhere (the default) means no friction direction.
@@ -123,12 +127,12 @@ struct CosseratWarmStart {
 /// Result of a Cosserat solve.
 struct CosseratResult {
   SolveStatus status = SolveStatus::kNotConverged;
-  std::string message;      ///< why it failed, or a one-line summary on success
-  int iterations = 0;       ///< Newton iterations
-  int integrations = 0;     ///< shooting integrations (base to tip), including Jacobian columns
-  int jacobians = 0;        ///< finite-difference Jacobians computed (0 when fully warm)
-  double residual = 0;      ///< final max(|tip moment residual| N mm, |complementarity| mm)
-  TendonValues tensions_N;  ///< tendon tensions (input or solved), >= 0 when solved
+  std::string message;   ///< why it failed, or a one-line summary on success
+  int iterations = 0;    ///< Newton iterations
+  int integrations = 0;  ///< shooting integrations (base to tip), including Jacobian columns
+  int jacobians = 0;     ///< exact (dual-number) Jacobians of the shooting map (0 when fully warm)
+  double residual = 0;   ///< final max(|tip moment residual| N mm, |complementarity| mm)
+  TendonValues tensions_N;        ///< tendon tensions (input or solved), >= 0 when solved
   TendonValues length_change_mm;  ///< rest path length minus path length (positive = shorter)
   TendonValues slack_mm;          ///< displacement drive: commanded minus actual path length
   Eigen::Vector3d base_force_N = Eigen::Vector3d::Zero();     ///< base reaction on the spine
@@ -139,6 +143,16 @@ struct CosseratResult {
   double min_disc_clearance_mm = 0;
   std::vector<BackboneSample> samples;  ///< base to tip, when record_samples (empty on failure)
   SpineFrames frames;  ///< disc top faces, segment ends and tip (discs empty unless recorded)
+  /**
+   * With CosseratOptions::tip_jacobian: d(tip position mm, tip z axis) / d(command), 6 rows
+   * (position, then axis) and one column per tendon, segment by segment (the order of
+   * CosseratModel::tendons). Command: displacement in mm (displacement drive) or tension in N
+   * (tension drive). Displacement drive: the Jacobian of the active set at the solution, a
+   * slack tendon's column is zero (letting it out or pulling it a little changes nothing);
+   * a tendon exactly at the boundary (no tension, no slack) counts as taut, so its column is
+   * the one-sided derivative of pulling it in. Empty otherwise.
+   */
+  Eigen::Matrix<double, 6, Eigen::Dynamic> tip_jacobian;
   /// True when status == kOk; the shape fields are meaningful only then.
   bool ok() const { return status == SolveStatus::kOk; }
 };
@@ -146,7 +160,8 @@ struct CosseratResult {
 /**
  * Static shape for given tendon tensions (N, negative values rejected).
  * Shooting on the base moment (3 unknowns; the base force is the sum of the external loads),
- * Newton with a finite-difference Jacobian, Broyden updates when warm.
+ * Newton with the exact Jacobian (forward-mode dual numbers through the integration),
+ * Broyden updates when warm.
  * @param desc     robot (segments, tendons, physics)
  * @param tensions_N tension of every tendon, [segment][tendon]
  * @param options  loads, steps and tolerances
