@@ -144,3 +144,51 @@ TEST(CosseratJacobian, OptionalAndShapeNeutral) {
 
 }  // namespace
 }  // namespace endo::host::mechanics
+
+namespace endo::host::mechanics {
+namespace {
+
+// tip_jacobian_slack_as_taut: a slack tendon's column is the one-sided derivative of pulling it
+// once its slack is taken up (same shape), checked by differences from the taken-up point.
+TEST(CosseratJacobian, SlackAsTautIsTheDerivativeOfTakingUpTheSlack) {
+  const CosseratModel model = buildCosseratModel(endoLike());
+  TendonValues q;
+  q(0, 0) = 1.2;
+  q(0, 2) = -0.8;
+  q(1, 1) = 0.9;
+  q(2, 3) = 0.4;
+  CosseratOptions o;
+  o.record_samples = false;
+  o.moment_tolerance_Nmm = 1e-11;
+  o.length_tolerance_mm = 1e-11;
+  CosseratOptions exact = o;
+  exact.tip_jacobian = true;
+  exact.tip_jacobian_slack_as_taut = true;
+  const CosseratResult r = solveDisplacements(model, q, exact);
+  ASSERT_TRUE(r.ok()) << r.message;
+  int checked = 0;
+  for (int i = 0; i < model.tendon_count; ++i) {
+    const CosseratTendon& t = model.tendons[i];
+    const double slack = r.slack_mm(t.segment, t.index);
+    if (slack < 0.05) continue;
+    TendonValues up = q, further = q;
+    up(t.segment, t.index) += slack;  // just taut: the shape does not change
+    const double h = 1e-3;
+    further(t.segment, t.index) += slack + h;
+    const CosseratResult a = solveDisplacements(model, up, o);
+    const CosseratResult b = solveDisplacements(model, further, o);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_LT((a.frames.tip.translation() - r.frames.tip.translation()).norm(), 1e-6);
+    const Eigen::Matrix<double, 6, 1> fd = (tipOf(b) - tipOf(a)) / h;
+    EXPECT_GT(r.tip_jacobian.col(i).norm(), 0.0);
+    // Forward difference: first-order accurate, so a looser bound than the central checks.
+    EXPECT_LT((r.tip_jacobian.col(i) - fd).norm(), 2e-2 * fd.norm() + 1e-4)
+        << "tendon " << t.segment << "," << t.index << "\nexact "
+        << r.tip_jacobian.col(i).transpose() << "\nfd    " << fd.transpose();
+    ++checked;
+  }
+  EXPECT_GT(checked, 2);
+}
+
+}  // namespace
+}  // namespace endo::host::mechanics

@@ -346,10 +346,12 @@ NewtonOutcome newton(const Problem& pb, Eigen::VectorXd x, const Eigen::MatrixXd
 // tensions are parameters, G = tip moment residual (3), dM0/dtau = -G_M^-1 G_tau and
 // d tip/dtau = tip_M dM0/dtau + tip_tau. The exact columns also refresh JF (the warm start's).
 bool tipJacobian(const Problem& pb, const Eigen::VectorXd& x, const ShotOutput& shot,
-                 CosseratResult& result, Eigen::MatrixXd& JF, int& integrations) {
+                 bool slack_as_taut, CosseratResult& result, Eigen::MatrixXd& JF,
+                 int& integrations) {
   const Model& m = *pb.model;
   const int n = pb.unknowns();
-  std::vector<int> taut;  // tendon indices whose columns matter
+  std::vector<int> taut;   // tendon indices whose columns matter
+  std::vector<int> slack;  // slack tendons given the column of taking up their slack
   std::vector<int> cols = {0, 1, 2};
   Problem tension_pb = pb;
   Eigen::VectorXd xt = x;
@@ -362,11 +364,15 @@ bool tipJacobian(const Problem& pb, const Eigen::VectorXd& x, const ShotOutput& 
       if (a >= b) {
         taut.push_back(i);
         cols.push_back(3 + i);
+      } else if (slack_as_taut) {
+        slack.push_back(i);
+        cols.push_back(3 + i);
       }
     }
   } else {
     // Differentiate with respect to the fixed tensions: treat them as unknowns of a
     // displacement-shaped problem so the same dual-number pass seeds them.
+    (void)slack_as_taut;  // no slack in the tension drive
     tension_pb.displacement = true;
     xt.resize(3 + m.tendon_count);
     xt.head<3>() = x.head<3>();
@@ -382,20 +388,35 @@ bool tipJacobian(const Problem& pb, const Eigen::VectorXd& x, const ShotOutput& 
   const int a = static_cast<int>(taut.size());
   result.tip_jacobian.setZero(6, m.tendon_count);
   if (pb.displacement) {
-    Eigen::MatrixXd G(3 + a, 3 + a), tip_r(6, 3 + a);
-    for (int c = 0; c < 3 + a; ++c) {
-      const int j = cols[c];
-      tip_r.col(c) = tip_y.col(j);
-      for (int r = 0; r < 3; ++r) G(r, c) = full(r, j);
-      for (int r = 0; r < a; ++r) G(3 + r, c) = full(3 + taut[r], j);
-    }
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(3 + a, a);
-    rhs.bottomRows(a) = -Eigen::MatrixXd::Identity(a, a);
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
-    if (!lu.isInvertible()) return false;
-    const Eigen::MatrixXd dy = lu.solve(rhs);
-    const Eigen::MatrixXd dtip = tip_r * dy;
+    // d tip / d q of the tendons in `set` with exactly those taut; false if G is singular.
+    auto solveSet = [&](const std::vector<int>& set, Eigen::MatrixXd& dtip) {
+      const int k = static_cast<int>(set.size());
+      Eigen::MatrixXd G(3 + k, 3 + k), tip_r(6, 3 + k);
+      for (int c = 0; c < 3 + k; ++c) {
+        const int j = c < 3 ? c : 3 + set[c - 3];
+        tip_r.col(c) = tip_y.col(j);
+        for (int r = 0; r < 3; ++r) G(r, c) = full(r, j);
+        for (int r = 0; r < k; ++r) G(3 + r, c) = full(3 + set[r], j);
+      }
+      Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(3 + k, k);
+      rhs.bottomRows(k) = -Eigen::MatrixXd::Identity(k, k);
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+      if (!lu.isInvertible()) return false;
+      dtip = tip_r * lu.solve(rhs);
+      return true;
+    };
+    Eigen::MatrixXd dtip;
+    if (!solveSet(taut, dtip)) return false;
     for (int r = 0; r < a; ++r) result.tip_jacobian.col(taut[r]) = dtip.col(r);
+    // One slack tendon at a time joins the taut set: the linearisation at the same shape of
+    // pulling it in once its slack is taken up. A set the rod cannot hold (singular) leaves
+    // the column at zero.
+    std::vector<int> with = taut;
+    with.push_back(0);
+    for (int i : slack) {
+      with.back() = i;
+      if (solveSet(with, dtip)) result.tip_jacobian.col(i) = dtip.col(a);
+    }
     // The exact columns at the solution make the next warm start's Jacobian.
     if (JF.rows() == n && JF.cols() == n) {
       for (int c : cols) JF.col(c) = full.col(c);
@@ -469,7 +490,8 @@ CosseratResult solve(const Problem& pb, const Model& model, Eigen::VectorXd x0,
         pb.displacement ? pb.cmd_length_mm[i] + t.stretch_mm_per_N * tau[i] - shot.length_mm[i]
                         : 0.0;
   }
-  if (options.tip_jacobian && !tipJacobian(pb, nw.x, nw.shot, result, nw.JF, result.integrations)) {
+  if (options.tip_jacobian && !tipJacobian(pb, nw.x, nw.shot, options.tip_jacobian_slack_as_taut,
+                                           result, nw.JF, result.integrations)) {
     return failure(SolveStatus::kIntegrationFailed, "tip Jacobian failed at the solution");
   }
   // The base plate holds the spine against the external loads (composite N(0), M(0)).

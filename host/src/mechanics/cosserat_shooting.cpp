@@ -32,6 +32,10 @@ Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime> va
     const Eigen::MatrixBase<Derived>& m) {
   return m.unaryExpr([](const typename Derived::Scalar& x) { return value(x); });
 }
+// Exactly zero in value and every derivative (a slack tendon that no derivative direction
+// seeds: its terms can be skipped).
+inline bool isZero(double x) { return x == 0.0; }
+inline bool isZero(const Jet& x) { return x.a == 0.0 && x.v.isZero(0.0); }
 // Finite in value and every derivative.
 inline bool finite(double x) { return std::isfinite(x); }
 inline bool finite(const Jet& x) { return std::isfinite(x.a) && x.v.allFinite(); }
@@ -73,7 +77,7 @@ bool composite(const Model& model, const SegmentModel& seg, int first, const T* 
     if (!(len > 1e-9)) return false;  // tendon path degenerate: the model breaks down
     if (wnorm) wnorm[i] = len;
     const T& t_i = tau[i];
-    if (t_i == 0.0) continue;  // slack tendon: no load, skip the work
+    if (isZero(t_i)) continue;  // slack tendon: no load, skip the work
     const V3<T> t = w / len;
     const V3<T> q = r.cast<T>().cross(t);
     nb += t_i * t;
@@ -172,7 +176,7 @@ V6<T> jacobianTimes(const Model& model, const SegmentModel& seg, int first, cons
   const Vec3 xv = x.head<3>(), xu = x.tail<3>();
   V3<T> top = seg.kse.cwiseProduct(xv).cast<T>(), bottom = seg.kbt.cwiseProduct(xu).cast<T>();
   for (int i = first; i < model.tendon_count; ++i) {
-    if (tau[i] == 0.0) continue;
+    if (isZero(tau[i])) continue;
     const Vec3& r = model.tendons[i].r_mm;
     const V3<T> w = v + u.cross(r.cast<T>());
     const T len = w.norm();
@@ -358,7 +362,7 @@ bool gapRhs(const Model& model, const SegmentModel& seg, int first, const T* tau
     const double e = kWrapSmoothing_per_mm;
     d.dphi = seg.friction_coefficient * (sqrt(u.x() * u.x() + u.y() * u.y() + e * e) - e);
     for (int i = first; i < model.tendon_count; ++i) {
-      if (tau[i] == 0.0 || model.friction_sign[i] == 0.0) continue;
+      if (isZero(tau[i]) || model.friction_sign[i] == 0.0) continue;
       const V3<T> r = model.tendons[i].r_mm.cast<T>();
       const V3<T> w = v + u.cross(r);
       const V3<T> t = w / w.norm();

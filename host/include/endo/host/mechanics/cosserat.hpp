@@ -81,6 +81,11 @@ struct CosseratOptions {
   /// (displacements or tensions), exact, by the implicit function theorem on the converged
   /// shooting problem. Costs one or two dual-number integrations (about 6 plain ones).
   bool tip_jacobian = false;
+  /// With tip_jacobian: give a slack tendon the column it has once its slack is taken up (the
+  /// one-sided derivative of pulling it in from the same shape) instead of zero. Pulling a
+  /// slack tendon changes nothing until it is taut, so the active-set Jacobian is blind to it;
+  /// IK uses this one to see which slack tendons to take up.
+  bool tip_jacobian_slack_as_taut = false;
   /// Sign of each tendon's last motion (+1 pulled in, -1 let out, 0 unknown), for the
   /// direction-dependent friction of [segment.model] friction_coefficient. TipPredictor
   /// carries it from row to row; 0 everywhere (the default) means no friction direction.
