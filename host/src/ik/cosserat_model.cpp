@@ -42,42 +42,34 @@ TendonPulls boardPulls(const RobotConfig& robot, const ServoTargets& servos) {
   return out;
 }
 
-// Steps longer than this (rad or mm) recompute the difference Jacobian instead of a Broyden
-// update: a new start, not a step along the way.
-constexpr double kLongJump = 1.0;
-
-/// Shared machinery: a rod solve per evaluation, warm-started; FD Jacobian then Broyden.
+/// Shared machinery: a rod solve per evaluation, warm-started from the last one; the Jacobian
+/// exact, d tip / d pulls from the rod solve itself (CosseratOptions::tip_jacobian: dual
+/// numbers and the implicit function theorem, on the active set of taut tendons), times
+/// d pulls / d x of the command space.
 class CosseratModelBase : public TipModel {
  public:
-  CosseratModelBase(const RobotDescription& robot, const mech::CosseratOptions& options,
-                    double step)
-      : robot_(robot), options_(options), step_(step) {
+  CosseratModelBase(const RobotDescription& robot, const mech::CosseratOptions& options)
+      : robot_(robot), options_(options) {
     options_.record_samples = false;
   }
   bool evaluate(const Eigen::VectorXd& x, TipState& tip, TipJacobian* jacobian) override {
-    Eigen::Matrix<double, 6, 1> f;
-    if (!solve(x, f, &warm_)) return false;
-    tip.position_mm = f.head<3>();
-    tip.axis = f.tail<3>();
-    if (jacobian) {
-      const double jump = jacobian_valid_ ? (x - last_x_).norm() : 0.0;
-      const bool have_secant = jacobian_valid_ && jump > 1e-12;
-      // A secant across a long jump (another start) says little about the slope here.
-      if (!jacobian_valid_ || jump > kLongJump) {
-        if (!differenceJacobian(x, f)) return false;
-      } else if (have_secant) {
-        // Broyden's rank-one update from the last evaluated point.
-        const Eigen::VectorXd dx = x - last_x_;
-        const Eigen::Matrix<double, 6, 1> df = f - last_f_;
-        J_ += (df - J_ * dx) * dx.transpose() / dx.squaredNorm();
-      }
-      *jacobian = J_;
-    }
+    options_.tip_jacobian = jacobian != nullptr;
+    // Slack tendons get the column of taking up their slack: with the active-set Jacobian
+    // (zero columns) a tendon that went slack, e.g. under the backbone's compression, is a
+    // direction the solver cannot see, and it stalls on the kink.
+    options_.tip_jacobian_slack_as_taut = slackAsTaut();
     last_x_ = x;
-    last_f_ = f;
+    last_ = mech::solveDisplacements(robot_, pullsOf(x), options_, &warm_);
+    if (!last_.ok()) {
+      message_ = std::string("Cosserat solve ") + mech::solveStatusName(last_.status) + ": " +
+                 last_.message;
+      return false;
+    }
+    tip.position_mm = last_.frames.tip.translation();
+    tip.axis = last_.frames.tip.linear().col(2);
+    if (jacobian) *jacobian = chain(x, last_.tip_jacobian);
     return true;
   }
-  void refreshJacobian() override { jacobian_valid_ = false; }
   std::string message() const override { return message_; }
   std::string name() const override { return "cosserat"; }
   /// The last rod solve (for reports).
@@ -85,54 +77,24 @@ class CosseratModelBase : public TipModel {
 
  protected:
   virtual TendonPulls pullsOf(const Eigen::VectorXd& x) const = 0;
-
-  bool solve(const Eigen::VectorXd& x, Eigen::Matrix<double, 6, 1>& f,
-             mech::CosseratWarmStart* warm) {
-    last_ = mech::solveDisplacements(robot_, pullsOf(x), options_, warm);
-    if (!last_.ok()) {
-      message_ = std::string("Cosserat solve ") + mech::solveStatusName(last_.status) + ": " +
-                 last_.message;
-      return false;
-    }
-    f.head<3>() = last_.frames.tip.translation();
-    f.tail<3>() = last_.frames.tip.linear().col(2);
-    return true;
-  }
-
-  bool differenceJacobian(const Eigen::VectorXd& x, const Eigen::Matrix<double, 6, 1>& f) {
-    J_.resize(6, x.size());
-    const Eigen::VectorXd lo = lower(), hi = upper();
-    for (int v = 0; v < x.size(); ++v) {
-      Eigen::VectorXd xs = x;
-      // Step inwards at an upper box bound, so the difference never leaves the servo range.
-      const double h = (bounds() == VariableBounds::kBox && x[v] + step_ > hi[v]) ? -step_ : step_;
-      xs[v] += h;
-      mech::CosseratWarmStart warm = warm_;
-      Eigen::Matrix<double, 6, 1> fs;
-      if (!solve(xs, fs, &warm)) return false;
-      J_.col(v) = (fs - f) / h;
-    }
-    jacobian_valid_ = true;
-    return true;
-  }
+  /// Whether slack tendons get the column of taking up their slack (see evaluate()).
+  virtual bool slackAsTaut() const { return true; }
+  /// d tip / d x from d tip / d pulls (6 x tendons, segment by segment).
+  virtual TipJacobian chain(const Eigen::VectorXd& x, const TipJacobian& by_pull) const = 0;
 
   RobotDescription robot_;
   mech::CosseratOptions options_;
-  double step_;
+  Eigen::VectorXd last_x_;
   mech::CosseratWarmStart warm_;
   mech::CosseratResult last_;
   std::string message_;
-  bool jacobian_valid_ = false;
-  TipJacobian J_;
-  Eigen::VectorXd last_x_;
-  Eigen::Matrix<double, 6, 1> last_f_;
 };
 
 class ConfigurationModel : public CosseratModelBase {
  public:
   ConfigurationModel(const RobotDescription& robot, Mapping mapping,
                      const mech::CosseratOptions& options)
-      : CosseratModelBase(robot, options, 1e-2), mapping_(mapping) {}
+      : CosseratModelBase(robot, options), mapping_(mapping) {}
   int variableCount() const override { return 2 * robot_.segmentCount(); }
   VariableBounds bounds() const override { return VariableBounds::kBendingDisc; }
   Eigen::VectorXd lower() const override { return Eigen::VectorXd::Zero(variableCount()); }
@@ -149,6 +111,27 @@ class ConfigurationModel : public CosseratModelBase {
     tendonPulls(mapping_, robot_.core, poseFromBending(robot_.core, x), asked);
     return achievedPulls(robot_.core, asked);
   }
+  // d pulls / d x of the mapping (float arithmetic of the core, clamped at the servo limits)
+  // by central differences: cheap (no rod solve) and accurate enough with a
+  // 1e-2 rad step (the step of the former difference Jacobian: the paper mapping is only
+  // piecewise smooth, and a wider step sees across its seams); a clamped pull has a zero
+  // derivative.
+  // Measured on 8 targets: with the paper mapping's compounded pulls the one-sided columns
+  // mislead (2 of 8 solved against 8 of 8 with the CC mapping); the active set is used there.
+  bool slackAsTaut() const override { return mapping_ != Mapping::kPaper; }
+  TipJacobian chain(const Eigen::VectorXd& x, const TipJacobian& by_pull) const override {
+    const double h = 1e-2;
+    Eigen::MatrixXd dq(by_pull.cols(), x.size());
+    for (int v = 0; v < x.size(); ++v) {
+      Eigen::VectorXd plus = x, minus = x;
+      plus[v] += h;
+      minus[v] -= h;
+      dq.col(v) =
+          (flattenPulls(robot_.core, pullsOf(plus)) - flattenPulls(robot_.core, pullsOf(minus))) /
+          (2 * h);
+    }
+    return by_pull * dq;
+  }
 
  private:
   Mapping mapping_;
@@ -157,7 +140,7 @@ class ConfigurationModel : public CosseratModelBase {
 class DisplacementModel : public CosseratModelBase {
  public:
   DisplacementModel(const RobotDescription& robot, const mech::CosseratOptions& options)
-      : CosseratModelBase(robot, options, 2e-2) {
+      : CosseratModelBase(robot, options) {
     const int n = tendonTotal(robot.core);
     lo_.resize(n);
     hi_.resize(n);
@@ -180,6 +163,23 @@ class DisplacementModel : public CosseratModelBase {
  protected:
   TendonPulls pullsOf(const Eigen::VectorXd& x) const override {
     return unflattenPulls(robot_.core, x);
+  }
+  TipJacobian chain(const Eigen::VectorXd&, const TipJacobian& by_pull) const override {
+    return by_pull;
+  }
+  bool slackAsTaut() const override { return true; }
+  // Takes up the slack of slack tendons (less 0.1 um, so the rod stays off the kink of the
+  // complementarity, within the servo range): the tip does not move, and the Jacobian's
+  // one-sided columns now hold from the first micrometre of pull.
+  void equivalent(Eigen::VectorXd& x) override {
+    if (!last_.ok() || last_x_.size() != x.size() || last_x_ != x) return;
+    int row = 0;
+    for (int i = 0; i < robot_.segmentCount(); ++i) {
+      for (int k = 0; k < robot_.core.segments[i].tendon_count; ++k, ++row) {
+        const double slack = last_.slack_mm(i, k);
+        if (slack > 1e-4) x[row] = std::min(hi_[row], x[row] + slack - 1e-4);
+      }
+    }
   }
 
  private:

@@ -316,6 +316,7 @@ IkSolver::Local IkSolver::localSolve(const IkTarget& target, const Eigen::Vector
       const double trial = merit(trial_tip, trial_x);
       if (trial <= current || trial <= floor) {
         const double gain = current - trial;
+        model_->equivalent(trial_x);
         L.x = trial_x;
         L.tip = trial_tip;
         L.jacobian = trial_jacobian;

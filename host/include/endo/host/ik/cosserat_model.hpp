@@ -10,10 +10,11 @@
  * - per-tendon displacements directly (one synchronised move of every tendon servo): the
  *   variables are the pulls in mm, bounded by each servo's reachable range.
  *
- * The Jacobian is by forward differences on the rod model once, then Broyden rank-one updates
- * from every evaluated point (along a path a warm solve then costs about one rod solve per
- * iteration); the solver asks for a fresh difference Jacobian when its steps stop paying.
- * Cold solves start from the constant-curvature IK answer for the same target.
+ * The Jacobian is exact: every rod solve also returns d tip / d pulls (dual numbers through
+ * the shooting integration and the implicit function theorem on the converged rod problem,
+ * mechanics/cosserat.hpp), the Jacobian of the active set where tendons are slack; the
+ * configuration space multiplies it by the mapping's d pulls / d configuration. Cold solves
+ * start from the constant-curvature IK answer for the same target.
  */
 #pragma once
 

@@ -41,7 +41,7 @@ enum class VariableBounds {
 /**
  * A forward model the IK solver can drive. Implementations: constant curvature and
  * piecewise constant curvature (analytic Jacobians, this file), Cosserat (cosserat_model.hpp,
- * finite differences and Broyden updates).
+ * exact Jacobians from the rod solve).
  */
 class TipModel {
  public:
@@ -62,6 +62,13 @@ class TipModel {
   virtual bool evaluate(const Eigen::VectorXd& x, TipState& tip, TipJacobian* jacobian) = 0;
   /// Models with approximate Jacobians (Broyden): forget the approximation, recompute next.
   virtual void refreshJacobian() {}
+  /**
+   * Moves x, the point evaluated last, to an equivalent one (same tip) where the Jacobian
+   * sees more: the tendon-displacement model takes up the slack of slack tendons, so that
+   * pulling them acts at once (their one-sided column) and letting them out is free. The
+   * default changes nothing.
+   */
+  virtual void equivalent(Eigen::VectorXd& x) { (void)x; }
   /// Why the last evaluate() failed.
   virtual std::string message() const { return {}; }
   /// Short name for reports ("cc", "pcc", "cosserat").
