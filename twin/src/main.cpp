@@ -66,7 +66,14 @@ static void addOptions(CLI::App& app, Args& a) {
   app.add_flag("--stream-tip", a.tip, "add the constant-curvature tip position");
   app.add_option("--eeprom", a.eeprom_path, "load EEPROM from FILE if it exists, save it at exit");
   app.add_option("--clock-hz", a.opt.frequency_hz, "CPU clock, Hz")->default_val(16000000);
-  app.add_flag("--stats", a.stats, "print simulation speed at exit");
+  app.add_option("--noise-corrupt", a.opt.input_noise.corrupt_per_byte,
+                 "line noise: chance that a byte from the host arrives with bits flipped")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--noise-drop", a.opt.input_noise.drop_per_line,
+                 "line noise: chance that a whole line from the host never arrives")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--noise-seed", a.opt.input_noise.seed, "line noise: seed (runs replay exactly)");
+  app.add_flag("--stats", a.stats, "print simulation speed (and the line noise) at exit");
   app.add_flag("--verbose", a.opt.log_simavr, "show simavr's own messages");
 }
 
@@ -192,6 +199,16 @@ static int run(int argc, char** argv) {
                  twin.time_s(), wall_s, twin.cycles() / wall_s / 1e6, twin.time_s() / wall_s,
                  static_cast<unsigned long long>(twin.busStats().bytes),
                  static_cast<unsigned long long>(twin.busStats().stops));
+    if (a.opt.input_noise.enabled()) {
+      const endo::twin::LineNoiseStats& n = twin.noiseStats();
+      std::fprintf(stderr,
+                   "endo-twin: line noise: %llu of %llu bytes corrupted, %llu of %llu lines "
+                   "dropped\n",
+                   static_cast<unsigned long long>(n.corrupted_bytes),
+                   static_cast<unsigned long long>(n.bytes),
+                   static_cast<unsigned long long>(n.dropped_lines),
+                   static_cast<unsigned long long>(n.lines));
+    }
   }
   return 0;
 }
