@@ -65,8 +65,9 @@ std::vector<int> tendonChannels(const RobotConfig& core) {
 
 DeviceSession::DeviceSession(const RobotDescription& robot, const DeviceLinkOptions& link,
                              Mapping mapping, const BootLog& boot_log)
-    : robot_(robot), link_(link) {
-  port_ = std::make_unique<SerialPort>(SerialPort::open(link.port, link.baud));
+    : robot_(robot),
+      link_(link),
+      port_(std::make_unique<SerialPort>(SerialPort::open(link.port, link.baud))) {
   for (const std::string& line : port_->waitForBoot(link.boot_quiet_ms, link.boot_max_ms)) {
     if (boot_log) boot_log(line);
   }

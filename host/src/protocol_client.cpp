@@ -241,7 +241,7 @@ std::string replyField(std::string_view data, std::string_view key) {
 
 // --- ProtocolClient ------------------------------------------------------------------------
 
-ProtocolClient::ProtocolClient(SerialPort& port, ClientOptions options)
+ProtocolClient::ProtocolClient(SerialPort& port, const ClientOptions& options)
     : port_(port), options_(options) {}
 
 ProtocolClient::~ProtocolClient() {

@@ -303,12 +303,6 @@ std::vector<TendonValues> commandDisplacements(const RobotDescription& robot, co
   return out;
 }
 
-Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg) {
-  const double angle = rotation_deg.norm() * kDegToRad;
-  if (angle < 1e-15) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, rotation_deg.normalized()).toRotationMatrix();
-}
-
 Eigen::Vector3d rotationVector_deg(const Eigen::Matrix3d& rotation) {
   const Eigen::AngleAxisd aa(rotation);
   return aa.axis() * aa.angle() / kDegToRad;
@@ -318,8 +312,6 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
                                        const std::vector<TendonValues>& displacements,
                                        const PredictOptions& options, const RowProgress& progress) {
   const RobotDescription corrected = correctedDescription(robot);
-  const Eigen::Matrix3d base_r =
-      rotationFromVector_deg(Eigen::Vector3d(robot.tracker.base_rotation_deg));
   std::vector<TipPrediction> out(displacements.size());
   DisplacementCc cc(corrected, robot);
   // Cosserat: the mechanics' own predictor applies every correction (hole offsets, stiffness
@@ -353,8 +345,9 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
       }
     }
     if (p.ok) {
-      p.point_mm = mechanics::trackerPoint(robot, tip);
-      p.axis = base_r * tip.linear().col(2);
+      const Frame tracked = mechanics::trackerFrame(robot, tip);
+      p.point_mm = tracked.translation();
+      p.axis = tracked.linear().col(2);
     }
     if (progress) progress(r + 1, displacements.size());
   }

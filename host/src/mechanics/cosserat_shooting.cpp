@@ -118,9 +118,8 @@ bool composite(const Model& model, const SegmentModel& seg, int first, const T* 
 // determinants, else pivoted LU. Factored once, it solves for many right-hand sides.
 class SymmetricSolver {
  public:
-  explicit SymmetricSolver(const Mat6& J) : J_(J) {
+  explicit SymmetricSolver(const Mat6& J) : J_(J), B_(J.topRightCorner<3, 3>()) {
     const Mat3 A = J.topLeftCorner<3, 3>();
-    B_ = J.topRightCorner<3, 3>();
     const Mat3 C = J.bottomRightCorner<3, 3>();
     const double det_a = A.determinant();
     if (det_a > 0.0 && std::isfinite(det_a)) {

@@ -119,13 +119,15 @@ TipPrediction TipPredictor::predictCosserat(const TendonValues& displacements_mm
   return p;
 }
 
+Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg) {
+  const double angle = rotation_deg.norm() * kDegToRad;
+  if (!(angle > 1e-15)) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, rotation_deg.normalized()).toRotationMatrix();
+}
+
 Eigen::Matrix3d trackerBaseRotation(const TrackerPlacement& tracker) {
-  const Eigen::Vector3d rv(tracker.base_rotation_deg[0] * kDegToRad,
-                           tracker.base_rotation_deg[1] * kDegToRad,
-                           tracker.base_rotation_deg[2] * kDegToRad);
-  const double angle = rv.norm();
-  if (!(angle > 0.0)) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, rv / angle).toRotationMatrix();
+  return rotationFromVector_deg(Eigen::Vector3d(
+      tracker.base_rotation_deg[0], tracker.base_rotation_deg[1], tracker.base_rotation_deg[2]));
 }
 
 Frame trackerFrame(const RobotDescription& desc, const Frame& tip) {

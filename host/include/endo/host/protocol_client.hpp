@@ -185,7 +185,7 @@ struct ClientStats {
 class ProtocolClient {
  public:
   /// Talks over an open port (boot output already taken, e.g. SerialPort::waitForBoot).
-  explicit ProtocolClient(SerialPort& port, ClientOptions options = {});
+  explicit ProtocolClient(SerialPort& port, const ClientOptions& options = {});
   /// Puts the firmware's strict mode back (strict sessions); errors are ignored.
   ~ProtocolClient();
   ProtocolClient(const ProtocolClient&) = delete;

@@ -32,6 +32,7 @@
 #include "endo/host/calibration/dataset.hpp"
 #include "endo/host/kinematics.hpp"
 #include "endo/host/mechanics/cosserat.hpp"
+#include "endo/host/mechanics/tip_predictor.hpp"
 #include "endo/host/robot_description.hpp"
 #include "endo/host/workspace.hpp"
 
@@ -84,8 +85,9 @@ std::vector<TipPrediction> predictTips(const RobotDescription& robot, ShapeModel
                                        const PredictOptions& options = {},
                                        const RowProgress& progress = {});
 
-/// Rotation of a rotation vector given in degrees (axis * angle).
-Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg);
+/// Rotation of a rotation vector given in degrees (axis * angle): the mechanics' own, the one
+/// conversion the tracker placement and the fit share.
+using mechanics::rotationFromVector_deg;
 
 /// Rotation vector (deg) of a rotation matrix (inverse of rotationFromVector_deg).
 Eigen::Vector3d rotationVector_deg(const Eigen::Matrix3d& rotation);

@@ -108,6 +108,9 @@ class TipPredictor {
   bool has_last_command_ = false;
 };
 
+/// Rotation of a rotation vector given in degrees (axis * angle); identity for the zero vector.
+Eigen::Matrix3d rotationFromVector_deg(const Eigen::Vector3d& rotation_deg);
+
 /**
  * Rotation tracker_R_base of the robot file's [tracker] placement (its rotation vector, deg).
  */
