@@ -35,8 +35,8 @@ struct SoakResult {
   double seconds = 0;
   std::vector<double> status_latency_ms;
   LineNoiseStats noise;
-  std::string last_pose;  ///< `pose` query at the end
-  std::string expected_last_pose;
+  std::string last_pose;                   ///< `pose` query at the end
+  std::vector<double> expected_last_pose;  ///< the last pose streamed, deg
 };
 
 /// The i-th pose of the stream: every segment swept through directions and bends in range.
@@ -101,7 +101,7 @@ SoakResult soak(long count, double corrupt_per_byte, double drop_per_line, doubl
     for (long i = 0; i < count; ++i) {
       const bool status = i % 50 == 49;
       const std::vector<double> pose = poseNumber(i);
-      if (!status) r.expected_last_pose = poseLine(pose);
+      if (!status) r.expected_last_pose = pose;
       submitted.push_back(std::chrono::steady_clock::now());
       is_status.push_back(status);
       client.submit(status ? "status" : poseLine(pose));
@@ -126,13 +126,8 @@ void expectSurvived(const SoakResult& r, long count) {
   EXPECT_EQ(r.moves_ok + r.answers_lost + static_cast<long>(r.status_latency_ms.size()), count)
       << "every line answered once, in order";
   // `pose` reads back the last commanded pose: none was lost or executed out of order.
-  std::string last = r.expected_last_pose.substr(5);
-  std::vector<double> want, got;
-  for (const char* p = last.c_str(); *p;) {
-    char* end = nullptr;
-    want.push_back(std::strtod(p, &end));
-    p = end;
-  }
+  const std::vector<double>& want = r.expected_last_pose;
+  std::vector<double> got;
   for (const char* p = r.last_pose.c_str(); *p;) {
     char* end = nullptr;
     const double v = std::strtod(p, &end);
